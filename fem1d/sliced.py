@@ -15,17 +15,21 @@ from chisel.geometry.slicing import SlicedProfile
 
 
 def sliced_rod(sliced: SlicedProfile, *, youngs_modulus: float, density: float,
-               element_length: float = FINE_ELEMENT_LENGTH) -> Rod:
-    """The fixed–free rod of ``sliced`` (clamp at z = 0), gauge node at its middle.
+               element_length: float = FINE_ELEMENT_LENGTH, gauge: float | None = None) -> Rod:
+    """The fixed–free rod of ``sliced`` (clamp at z = 0), a node at the gauge.
 
-    Each section found on the profile gets ⌈length / ``element_length``⌉ equal elements.
+    Each section found on the profile gets ⌈length / ``element_length``⌉ equal elements (the
+    one holding the gauge at least two, split at it); ``gauge`` is the gauge's z [m] (None:
+    the middle node stands in).
     """
     sections = sorted(sliced.sections, key=lambda s: -s.z_top_m)  # top (impact) first
     bounds = [sections[0].z_top_m] + [s.z_bottom_m for s in sections]
     lengths = [s.z_top_m - s.z_bottom_m for s in sections]
+    counts = [max(n, 2) if gauge is not None and s.z_bottom_m < gauge < s.z_top_m else n
+              for n, s in zip(elements_for(lengths, element_length), sections, strict=True)]
     return rod_from_profile(sliced.profile, section_bounds=bounds,
-                            elements_per_section=elements_for(lengths, element_length),
-                            gauge=None, youngs_modulus=youngs_modulus, density=density,
+                            elements_per_section=counts,
+                            gauge=gauge, youngs_modulus=youngs_modulus, density=density,
                             section_names=[s.name for s in sections])
 
 

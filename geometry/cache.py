@@ -44,7 +44,8 @@ CACHE_FORMAT = 1  #: bump when the entry layout changes
 BUILD_WAIT_S = 600.0  #: longest wait for another process building the same entry [s]
 POLL_S = 0.25  #: how often that wait looks for the entry [s]
 #: Parameters that do not change the solid or its mesh (left out of the key).
-NON_GEOMETRIC = ("youngs_modulus_pa", "density_kg_m3", "poisson_ratio", "gauge_ram_fraction")
+NON_GEOMETRIC = ("youngs_modulus_pa", "density_kg_m3", "poisson_ratio", "gauge_ram_fraction",
+                 "gauge_from_impact_mm")
 _LIBRARIES = {"pytetwild": ("cadquery", "cadquery-ocp", "pytetwild", "numpy"),
               "gmsh": ("cadquery", "cadquery-ocp", "gmsh", "numpy")}
 _SOURCES = ("params.py", "sections.py", "solids.py", "cad.py", "tagging.py", "mesh.py",

@@ -78,6 +78,9 @@ class ChiselParams:
     gauge_ram_fraction: float = _p(
         0.5, "-", 0.0, 1.0, "gauge position along the ram, from its top", lo_open=False
     )
+    gauge_from_impact_mm: float = _p(
+        0.0, "mm", 0.0, 5000.0, "--cad chisel: gauge distance below the impact face "
+        "(0: mid-length); the parametric chisel's is gauge_ram_fraction", lo_open=False)
     clamp_length_mm: float = _p(
         0.0, "mm", 0.0, 500.0, "jaw length up the tip (0: clamp the end face)", lo_open=False
     )
@@ -162,6 +165,15 @@ def check_range(name: str, value: Any, meta: Any) -> None:
         )
 
 
+def check_cad_only(p: ChiselParams, *, cad: bool) -> None:
+    """Refuse the ``--cad``-only parameters on the parametric chisel (they would be ignored)."""
+    if p.gauge_from_impact_mm and not cad:
+        raise ValueError(
+            f"gauge_from_impact_mm applies to a --cad FILE.step chisel only, got "
+            f"{p.gauge_from_impact_mm:g} mm without --cad; the parametric chisel's gauge is "
+            "gauge_ram_fraction (in [0, 1] along the ram)")
+
+
 def check_param(name: str, value: Any) -> None:
     """Check ``value`` against the range of ChiselParams field ``name`` (one definition for
     every model that takes the same quantity, e.g. the 3D material's Poisson ratio)."""
@@ -195,6 +207,7 @@ class SIParams:
     tip_end_area: float
     tip_end_width: float
     gauge_ram_fraction: float
+    gauge_from_impact: float
     clamp_length: float
     youngs_modulus: float
     density: float

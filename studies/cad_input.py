@@ -48,6 +48,20 @@ def read_cad_args(args: argparse.Namespace) -> CadSolid | None:
     return read_cad(args.cad, units=args.cad_units, axis=args.axis, clamp_end=args.clamp_end)
 
 
+def cad_gauge_z_mm(cad: CadSolid, params: ChiselParams) -> float:
+    """z of the gauge on ``cad`` [mm] (clamp at 0): ``gauge_from_impact_mm`` below the impact
+    face, or mid-length when it is 0; refused unless strictly inside the solid."""
+    below = params.gauge_from_impact_mm
+    length = cad.total_length_mm
+    if not below:
+        return length / 2.0
+    if not below < length:
+        raise ValueError(
+            f"gauge_from_impact_mm must be in (0, {length:.6g}) mm for --cad {cad.path} (its "
+            f"length along the axis; 0: mid-length), got {below:g}")
+    return length - below
+
+
 @dataclass(frozen=True, kw_only=True)
 class CadRod:
     """The rod of a STEP solid beside the solid itself."""
@@ -62,6 +76,7 @@ class CadRod:
 
         return {"solid": self.cad.to_dict(), "profile": self.sliced.to_dict(),
                 "elements": len(self.rod.lengths),
+                "gauge_z_m": self.rod.length - float(self.rod.x[self.rod.gauge_node]),
                 "mass_kg": {"cad": density * self.cad.volume_mm3 * 1e-9,
                             "rod": rod_mass_kg(self.rod)},
                 "length_m": {"cad": self.cad.total_length_mm * 1e-3, "rod": self.rod.length}}
@@ -72,20 +87,24 @@ def cad_rod(cad: CadSolid, params: ChiselParams, element_length_mm: float = 1.0)
     from chisel.fem1d.sliced import sliced_rod
     from chisel.geometry.slicing import sliced_profile
 
+    gauge_mm = cad_gauge_z_mm(cad, params)
     log.info("slicing %s", cad.path.name)
     sliced = sliced_profile(cad.shape, cad.total_length_mm)
     rod = sliced_rod(sliced, youngs_modulus=params.youngs_modulus_pa,
-                     density=params.density_kg_m3, element_length=element_length_mm * 1e-3)
+                     density=params.density_kg_m3, element_length=element_length_mm * 1e-3,
+                     gauge=gauge_mm * 1e-3)
     return CadRod(cad=cad, sliced=sliced, rod=rod)
 
 
 def mesh_cad(cad: CadSolid, params: ChiselParams, *, h_mm: float,
              cache_dir: str | Path | None = None) -> TetMesh:
-    """The tagged pytetwild mesh of ``cad`` (cached by file digest and frame), gauge mid-length."""
+    """The tagged pytetwild mesh of ``cad`` (cached by file digest and frame), its gauge at
+    :func:`cad_gauge_z_mm`."""
     from chisel.geometry.cache import MeshCache, cache_key
     from chisel.geometry.mesh import check_request, mesh_shape, mesher_options
 
     check_request(h_mm=h_mm, kind=DEFAULT_KIND, mesher="pytetwild")
+    gauge_mm = cad_gauge_z_mm(cad, params)
     cache = MeshCache(cache_dir)
     key = cache_key(params, kind=f"step:{cad.digest}", mesher="pytetwild",
                     options=mesher_options("pytetwild", h_mm))
@@ -94,7 +113,7 @@ def mesh_cad(cad: CadSolid, params: ChiselParams, *, h_mm: float,
         mesh = mesh_shape(cad.shape, cad, h_mm=h_mm, label=cad.path.name)
         cache.store(key, mesh)
     return TetMesh(points_mm=mesh.points_mm, tets=mesh.tets, tags=mesh.tags,
-                   gauge_mm=np.array([0.0, 0.0, cad.total_length_mm / 2.0]), info=mesh.info)
+                   gauge_mm=np.array([0.0, 0.0, gauge_mm]), info=mesh.info)
 
 
 def cad_modes(cad: CadSolid, params: ChiselParams, options: Any) -> dict[str, Any]:

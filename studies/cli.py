@@ -18,6 +18,7 @@ from collections.abc import Sequence
 
 from chisel import __version__
 from chisel.geometry import make_params
+from chisel.geometry.params import check_cad_only
 from chisel.studies.output import command_context
 from chisel.studies.progress import StderrHandler, ours_or_warning
 
@@ -121,6 +122,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     _configure_logging(args)
     try:
         params = make_params(args.config, args.overrides)
+        check_cad_only(params, cad=getattr(args, "cad", None) is not None)
         args.context = command_context(args, params)
         return int(args.func(args, params) or 0)
     except KeyboardInterrupt:

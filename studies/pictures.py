@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from chisel.fem1d import PAPER_ELEMENTS
 from chisel.studies.convergence import ConvergenceResult, error_figure
 from chisel.studies.output import save_figure, write_text
@@ -55,11 +56,13 @@ class Figures:
     convergence_1d: str  #: the 1D sweep's errors
     convergence_3d: str  #: the 3D sweeps' errors
     fig6_3d: str | None = None  #: Fig. 6 3D panel: 1D vs 3D gauge strain and spectra
+    area: str | None = None  #: A(z) sliced on a STEP chisel's B-rep (None: not a STEP study)
 
     def to_dict(self) -> dict[str, str | None]:
         """JSON form."""
         return {"fig6": self.fig6, "convergence_1d": self.convergence_1d,
-                "convergence_3d": self.convergence_3d, "fig6_3d": self.fig6_3d}
+                "convergence_3d": self.convergence_3d, "fig6_3d": self.fig6_3d,
+                "area": self.area}
 
 
 def write_renders(renders: Any, out: Path, *, gif: bool) -> RenderedModes:
@@ -89,6 +92,14 @@ def write_renders(renders: Any, out: Path, *, gif: bool) -> RenderedModes:
     return RenderedModes(modes=tuple(rows), gif=animation, vtu=vtu, viewer="viewer.html")
 
 
+def _convergence_figures(conv1d: ConvergenceResult, conv3d: Any, out: Path,
+                         title_1d: str) -> None:
+    save_figure(error_figure([conv1d], title=title_1d), out / "convergence_1d.png", dpi=110)
+    save_figure(error_figure(list(conv3d.sweeps),
+                             title=f"3D ({conv3d.solid}): nested refinement"),
+                out / "convergence_3d.png", dpi=110)
+
+
 def write_figures(paper: Any, conv1d: ConvergenceResult, conv3d: Any, out: Path) -> Figures:
     """Fig. 6 of the paper (``paper``: a :class:`chisel.studies.paper.PaperResult`) and the 1D
     and 3D convergence plots (``conv3d``: a
@@ -100,13 +111,51 @@ def write_figures(paper: Any, conv1d: ConvergenceResult, conv3d: Any, out: Path)
                          title="Gauge strain after an impact (paper Fig. 6)")
     save_figure(fig6, out / "fig6.png", dpi=110)
     base = "/".join(str(n) for n in PAPER_ELEMENTS)
-    save_figure(error_figure([conv1d], title=f"1D rod: {base} elements doubled"),
-                out / "convergence_1d.png", dpi=110)
-    save_figure(error_figure(list(conv3d.sweeps),
-                             title=f"3D ({conv3d.solid}): nested refinement"),
-                out / "convergence_3d.png", dpi=110)
+    _convergence_figures(conv1d, conv3d, out, f"1D rod: {base} elements doubled")
     return Figures(fig6="fig6.png", convergence_1d="convergence_1d.png",
                    convergence_3d="convergence_3d.png")
+
+
+def write_cad_figures(rod: Any, law: Any, conv1d: ConvergenceResult, conv3d: Any,
+                      out: Path) -> Figures:
+    """A STEP chisel's figures: the gauge strain of its rod (``rod``: a
+    :class:`chisel.fem1d.Rod`) after an impact under ``law`` (a
+    :class:`chisel.studies.damping_law.DampingLaw`), and the convergence plots."""
+    from chisel.fem1d import gauge_strain_response
+    from chisel.studies.plots import strain_figure
+
+    response = gauge_strain_response(rod, law.coefficients)
+    fig = strain_figure([response], [f"converged rod, {law.source}"],
+                        title="Gauge strain after an impact (this chisel's rod)")
+    save_figure(fig, out / "gauge_strain.png", dpi=110)
+    _convergence_figures(conv1d, conv3d, out, "1D rod: elements halved")
+    return Figures(fig6="gauge_strain.png", convergence_1d="convergence_1d.png",
+                   convergence_3d="convergence_3d.png")
+
+
+def write_area_figure(sliced: Any, out: Path) -> str:
+    """A(z) of a :class:`chisel.geometry.slicing.SlicedProfile`, its sections shaded."""
+    import chisel.studies.plots  # noqa: F401  (selects the Agg backend)
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8, 3.6))
+    p = sliced.profile  # each piece's two ends, in order: a jump draws as a vertical step
+    ax.plot(1e3 * np.column_stack([p.z[:-1], p.z[1:]]).ravel(),
+            1e6 * np.column_stack([p.area_lo, p.area_hi]).ravel(), "C0-", lw=1.2)
+    for i, s in enumerate(sliced.sections):
+        ax.axvspan(1e3 * s.z_bottom_m, 1e3 * s.z_top_m, color=f"C{i % 2 + 1}", alpha=0.12,
+                   lw=0)
+        ax.text(1e3 * (s.z_bottom_m + s.z_top_m) / 2, 0.02, s.name.removeprefix("section"),
+                ha="center", va="bottom", fontsize=8, transform=ax.get_xaxis_transform())
+    ax.set_xlabel("z above the clamp face [mm]")
+    ax.set_ylabel("A(z) [mm²]")
+    ax.set_title(f"Sliced on the B-rep ({sliced.samples} slices); shaded and numbered: the "
+                 "sections found",
+                 fontsize=9)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    save_figure(fig, out / "area.png", dpi=110)
+    return "area.png"
 
 
 def write_gauge_figure(records: Any, out: Path) -> str | None:

@@ -2,10 +2,10 @@
 
 All three come from one typed :class:`~chisel.studies.study.StudyResult`: ``results.json`` is
 its ``to_dict()`` (NaN as null), the markdown is rendered from the result itself
-(:mod:`chisel.studies.report_markdown`) and the HTML from the markdown
-(:mod:`chisel.studies.report_html`). The pictures were written by the study
-(:mod:`chisel.studies.pictures`). Every file goes through :mod:`chisel.studies.output`'s atomic
-writers.
+(:mod:`chisel.studies.report_markdown`; a STEP chisel's: :mod:`chisel.studies.report_cad`)
+and the HTML from the markdown (:mod:`chisel.studies.report_html`). The pictures were written
+by the study (:mod:`chisel.studies.pictures`). Every file goes through
+:mod:`chisel.studies.output`'s atomic writers.
 """
 
 from __future__ import annotations
@@ -19,8 +19,17 @@ from chisel.studies.report_markdown import render_markdown
 
 
 def write_report(result: Any, out: Path) -> dict[str, str]:
-    """Write results.json, report.md and report.html of ``result`` into ``out``; their paths."""
-    markdown = render_markdown(result)
+    """Write results.json, report.md and report.html of ``result`` into ``out``; their paths.
+
+    ``result`` is a :class:`~chisel.studies.study.StudyResult` or, from ``study --cad``, a
+    :class:`~chisel.studies.cad_study.CadStudyResult` (its own report,
+    :mod:`chisel.studies.report_cad`).
+    """
+    from chisel.studies.cad_study import CadStudyResult
+    from chisel.studies.report_cad import render_cad_markdown
+
+    cad = isinstance(result, CadStudyResult)
+    markdown = render_cad_markdown(result) if cad else render_markdown(result)
     paths = {"results": write_json(out / "results.json", result.to_dict()),
              "markdown": write_text(out / "report.md", markdown),
              "html": write_text(out / "report.html", render_html(markdown, out))}

@@ -173,24 +173,31 @@ def _solved_p2(comparison: Comparison) -> dict[str, LevelModes]:
                                                axial_hz=comparison.f3d_hz, kinds=())}
 
 
-def _prism_check(params: ChiselParams, options: StudyOptions,
-                 cache: StepCache) -> Convergence3DResult:
-    """P1/P2 refinement of a clamped square prism with the chisel's length and shank area."""
-    from chisel.fem3d.forms import Material
+def prism_check(*, side_mm: float, length_mm: float, material: Any, options: StudyOptions,
+                cache: StepCache) -> Convergence3DResult:
+    """P1/P2 refinement of a clamped square prism of ``side_mm`` and ``length_mm`` [mm]."""
     from chisel.fem3d.mesh import box_tet_mesh
-    from chisel.geometry.sections import chisel_sections
     from chisel.studies.convergence3d import refinement_sweep
 
-    side = float(np.sqrt(chisel_sections(params)[1].area_bottom)) * 1e3
-    prism = box_tet_mesh(width_mm=side, depth_mm=side, length_mm=params.total_length_mm,
+    prism = box_tet_mesh(width_mm=side_mm, depth_mm=side_mm, length_mm=length_mm,
                          cells=(1, 1, 8))
-    material = Material.from_params(params)
-    inputs = {"prism_side_mm": side, "length_mm": params.total_length_mm, "cells": 8}
+    inputs = {"prism_side_mm": side_mm, "length_mm": length_mm, "cells": 8}
     sweeps = [refinement_sweep(prism, material, order=o, levels=options.conv_levels + 2 - o,
                                n_axial=2, max_memory_gb=options.max_memory_gb, cache=cache,
                                inputs=inputs) for o in (1, 2)]
     return Convergence3DResult(solid="clamped square prism", sweeps=tuple(sweeps),
-                               side_mm=side, length_mm=params.total_length_mm)
+                               side_mm=side_mm, length_mm=length_mm)
+
+
+def _prism_check(params: ChiselParams, options: StudyOptions,
+                 cache: StepCache) -> Convergence3DResult:
+    """The prism check with the chisel's length and shank area."""
+    from chisel.fem3d.forms import Material
+    from chisel.geometry.sections import chisel_sections
+
+    side = float(np.sqrt(chisel_sections(params)[1].area_bottom)) * 1e3
+    return prism_check(side_mm=side, length_mm=params.total_length_mm,
+                       material=Material.from_params(params), options=options, cache=cache)
 
 
 def sweep_options(options: StudyOptions) -> Sweep3DOptions:

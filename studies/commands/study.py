@@ -1,4 +1,5 @@
-"""``chisel study [--out DIR] [--quick]``: the end-to-end cross-check and its report."""
+"""``chisel study [--out DIR] [--quick] [--cad FILE.step]``: the end-to-end cross-check and
+its report, on the parametric chisel or on a STEP solid."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ from pathlib import Path
 
 from chisel.geometry import ChiselParams
 from chisel.geometry.solids import DEFAULT_KIND
+from chisel.studies.cad_input import add_cad_options, cad_gauge_z_mm, read_cad_args
 from chisel.studies.commands import default_of
 from chisel.studies.damping_law import add_damping_arguments, options_from_args
 from chisel.studies.guards import add_memory_option, check_solve_memory, memory_bound
@@ -31,6 +33,7 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
                    help="mesh cache directory (default: the mesher's)")
     add_damping_arguments(s)
     add_memory_option(s)
+    add_cad_options(s)
     s.set_defaults(func=run)
 
 
@@ -45,6 +48,9 @@ def run(args: argparse.Namespace, params: ChiselParams) -> int:
               "damping": options_from_args(args)}
     options = StudyOptions.preset(quick=args.quick,
                                   **{k: v for k, v in values.items() if v is not None})
+    cad = read_cad_args(args)
+    if cad is not None:
+        cad_gauge_z_mm(cad, params)  # a gauge off the solid fails here, before any step
     check_writable(args.out, option="--out", directory=True)
     if args.cache is not None:
         check_writable(args.cache, option="--cache", directory=True)
@@ -54,7 +60,13 @@ def run(args: argparse.Namespace, params: ChiselParams) -> int:
     with output_lock(args.out), command_progress(args):
         if args.cache is not None:
             remove_stale_temporaries(cache_dir)
-        result = run_study(params, options, cache=StepCache(cache_dir), out=args.out)
+        if cad is None:
+            result = run_study(params, options, cache=StepCache(cache_dir), out=args.out)
+        else:
+            from chisel.studies.cad_study import run_cad_study
+
+            result = run_cad_study(cad, params, options, cache=StepCache(cache_dir),
+                                   out=args.out)
         paths = write_report(result, args.out)
     if args.json:
         print_json(args, {"paths": paths, "seconds": result.meta.seconds,
