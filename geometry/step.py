@@ -24,6 +24,8 @@ from __future__ import annotations
 import hashlib
 import math
 import re
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -88,11 +90,30 @@ def file_units(path: Path) -> str | None:
     return _PREFIX.get(found.group(1).upper(), found.group(1)) if found else None
 
 
+@contextmanager
+def _occ_messages_off() -> Iterator[None]:
+    """Mute OpenCascade's console printers (its STEP parser prints its own errors to stdout;
+    ours is the one line the user gets)."""
+    from OCP.Message import Message
+
+    messenger = Message.DefaultMessenger_s()
+    printers = messenger.Printers()
+    saved = [printers.Value(i) for i in range(1, printers.Size() + 1)]
+    for printer in saved:
+        messenger.RemovePrinter(printer)
+    try:
+        yield
+    finally:
+        for printer in saved:
+            messenger.AddPrinter(printer)
+
+
 def _one_solid(path: Path) -> Any:
     import cadquery as cq
 
     try:
-        shapes = cq.importers.importStep(str(path)).vals()
+        with _occ_messages_off():
+            shapes = cq.importers.importStep(str(path)).vals()
     except Exception as err:  # OCC reports unreadable files with its own exception types
         raise ValueError(f"--cad {path}: not a readable STEP file ({err})") from None
     solids = [s for v in shapes for s in v.Solids()]

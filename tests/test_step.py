@@ -150,3 +150,67 @@ def test_cli_bad_cad_input_exits_2_and_writes_nothing(tmp_path, monkeypatch, arg
     write(cq.Workplane().box(30, 30, 30), tmp_path / "cube.step")
     assert main(argv) == 2
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cube.step"]
+
+
+def _unreadable(path):
+    path.write_text("ISO-10303-21;\nHEADER;\nthis is not STEP\n")
+
+
+def _truncated(path):
+    text = write(cylinder(), path).read_text()
+    path.write_text(text[: len(text) // 3])
+
+
+@pytest.mark.parametrize(("make", "name", "words"), [
+    (_unreadable, "bad.step", "not a readable STEP file"),
+    (lambda path: path.write_bytes(b""), "bad.step", "not a readable STEP file"),
+    (_truncated, "bad.step", "not a readable STEP file"),
+    (lambda path: write(cylinder(), path), "bad.stl", "must end in .step or .stp"),
+    (lambda path: None, "bad.step", "no such file"),
+    (_bodies, "bad.step", "2 bodies"),
+    (_surface, "bad.step", "no closed solid"),
+    (_capsule, "bad.step", "no planar end face"),
+])
+@pytest.mark.parametrize("command", [["geometry"], ["study", "--quick"]])
+def test_cli_bad_step_is_one_line_naming_the_file_exit_2_nothing_written(
+        tmp_path, monkeypatch, capfd, make, name, words, command):
+    monkeypatch.chdir(tmp_path)
+    make(tmp_path / name)
+    before = sorted(p.name for p in tmp_path.iterdir())
+    assert main([*command, "--cad", name, "--out" if command[0] == "study" else "--samples",
+                 "out" if command[0] == "study" else "8"]) == 2
+    captured = capfd.readouterr()
+    lines = (captured.out + captured.err).strip().splitlines()
+    assert len(lines) == 1 and name in lines[0] and words in lines[0], lines
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
+
+
+def test_gauge_from_impact_places_the_rods_gauge_node(tmp_path, capsys):
+    path = write(cylinder(200.0, 10.0), tmp_path / "cyl.step")
+    assert main(["modes", "--model", "1d", "--cad", str(path), "--json",
+                 "--set", "gauge_from_impact_mm=50.25"]) == 0
+    assert json.loads(capsys.readouterr().out)["cad"]["gauge_z_m"] == pytest.approx(
+        0.14975, abs=1e-12)
+    assert main(["modes", "--model", "1d", "--cad", str(path), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["cad"]["gauge_z_m"] == pytest.approx(0.1)
+
+
+@pytest.mark.parametrize(("argv", "words"), [
+    (["modes", "--model", "1d", "--cad", "cyl.step", "--set", "gauge_from_impact_mm=200"],
+     "gauge_from_impact_mm must be in (0, 200) mm for --cad cyl.step"),
+    (["study", "--quick", "--cad", "cyl.step", "--out", "out", "--set",
+      "gauge_from_impact_mm=250"], "gauge_from_impact_mm must be in (0, 200) mm"),
+    (["mesh", "--cad", "cyl.step", "--out", "out/m.vtu", "--set",
+      "gauge_from_impact_mm=200.5"], "got 200.5"),
+    (["modes", "--model", "1d", "--set", "gauge_from_impact_mm=30"],
+     "gauge_from_impact_mm applies to a --cad FILE.step chisel only"),
+    (["modes", "--model", "1d", "--cad", "cyl.step", "--set", "gauge_from_impact_mm=-1"],
+     "gauge_from_impact_mm must be in [0, 5000] mm"),
+])
+def test_a_gauge_off_the_solid_is_refused_before_any_work(tmp_path, monkeypatch, capsys,
+                                                          argv, words):
+    monkeypatch.chdir(tmp_path)
+    write(cylinder(200.0, 10.0), tmp_path / "cyl.step")
+    assert main(argv) == 2
+    assert words in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cyl.step"]

@@ -8,7 +8,12 @@ from pathlib import Path
 
 from chisel.geometry import ChiselParams
 from chisel.geometry.solids import DEFAULT_KIND
-from chisel.studies.cad_input import add_cad_options, cad_gauge_z_mm, read_cad_args
+from chisel.studies.cad_input import (
+    add_cad_options,
+    cad_gauge_z_mm,
+    check_cad_memory,
+    read_cad_args,
+)
 from chisel.studies.commands import default_of
 from chisel.studies.damping_law import add_damping_arguments, options_from_args
 from chisel.studies.guards import add_memory_option, check_solve_memory, memory_bound
@@ -49,13 +54,16 @@ def run(args: argparse.Namespace, params: ChiselParams) -> int:
     options = StudyOptions.preset(quick=args.quick,
                                   **{k: v for k, v in values.items() if v is not None})
     cad = read_cad_args(args)
-    if cad is not None:
+    bound = memory_bound(args.max_memory_gb)
+    if cad is None:
+        check_solve_memory(params, h_mm=options.h_mm, kind=DEFAULT_KIND, order=2,
+                           bound_gb=bound)
+    else:
         cad_gauge_z_mm(cad, params)  # a gauge off the solid fails here, before any step
+        check_cad_memory(cad, h_mm=options.h_mm, bound_gb=bound)
     check_writable(args.out, option="--out", directory=True)
     if args.cache is not None:
         check_writable(args.cache, option="--cache", directory=True)
-    check_solve_memory(params, h_mm=options.h_mm, kind=DEFAULT_KIND, order=2,
-                       bound_gb=memory_bound(args.max_memory_gb))
     cache_dir = args.cache or args.out / ".cache"
     with output_lock(args.out), command_progress(args):
         if args.cache is not None:
