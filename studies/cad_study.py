@@ -107,9 +107,17 @@ class CadProfile:
     cad_mass_kg: float  #: ρ V of the B-rep [kg]
     rod_mass_kg: float  #: ρ Σ Ā l of the rod [kg]
 
+    def sections_mm(self) -> list[dict[str, Any]]:
+        """The sections found, in the units the report prints: z [mm], areas [mm^2]."""
+        return [{"name": x.name, "z_bottom_mm": 1e3 * x.z_bottom_m, "z_top_mm": 1e3 * x.z_top_m,
+                 "constant": x.constant, "area_min_mm2": 1e6 * x.area_min_m2,
+                 "area_max_mm2": 1e6 * x.area_max_m2, "mean_area_mm2": 1e6 * x.mean_area_m2}
+                for x in self.sliced.sections]
+
     def to_dict(self) -> dict[str, Any]:
         """JSON form."""
         return {"solid": asdict(self.solid), "profile": self.sliced.to_dict(),
+                "sections_mm": self.sections_mm(),
                 "elements": len(self.rod.lengths), "gauge_z_mm": self.gauge_z_mm,
                 "mass_kg": {"cad": self.cad_mass_kg, "rod": self.rod_mass_kg},
                 "length_m": {"cad": self.solid.length_mm * 1e-3, "rod": self.rod.length}}
@@ -180,13 +188,21 @@ class CadStudyResult:
     omitted: tuple[tuple[str, str], ...] = OMITTED  #: default-study steps not run, and why
     gauge_3d: tuple = ()  #: no 3D gauge records on a STEP chisel
 
+    def beside_paper(self) -> list[dict[str, Any]]:
+        """This chisel's converged rod beside the paper's Table 1: a design change, no error."""
+        from chisel.studies.paper import PAPER
+
+        return [{"mode": a.mode, "f1d_hz": a.f1d_hz, "paper_hz": float(f),
+                 "rel_diff": a.f1d_hz / f - 1.0}
+                for a, f in zip(self.compare.axial, PAPER["table1_hz"], strict=False)]
+
     def to_dict(self) -> dict[str, Any]:
         """The ``results.json`` object, after the context block."""
         return context(self.meta.params, self.meta.options) | {
             "meta": self.meta.to_dict(), "cad": self.solid.to_dict(),
             "convergence_1d": self.convergence_1d.to_dict(), "compare": self.compare.to_dict(),
             "convergence_3d": self.convergence_3d.to_dict(), "renders": self.renders.to_dict(),
-            "figures": self.figures.to_dict(),
+            "figures": self.figures.to_dict(), "beside_paper": self.beside_paper(),
             "omitted": [{"step": s, "why": w} for s, w in self.omitted]}
 
 

@@ -14,7 +14,6 @@ from __future__ import annotations
 from typing import Any
 
 from chisel.geometry import parameter_table
-from chisel.studies.paper import PAPER, rel
 from chisel.studies.report_markdown import (
     _convergence_section,
     _damping_section,
@@ -40,10 +39,9 @@ def _solid_section(r: Any) -> list[str]:
         ["clamp face area [mm²]", num(s.clamp_area_mm2, 3), ""],
         ["impact face area [mm²]", num(s.impact_area_mm2, 3), ""],
         ["volume [mm³]", num(s.volume_mm3, 1), ""]])
-    rows = [[x.name, num(1e3 * x.z_bottom_m, 3), num(1e3 * x.z_top_m, 3),
-             "constant" if x.constant else "varying", num(1e6 * x.area_min_m2, 3),
-             num(1e6 * x.area_max_m2, 3), num(1e6 * x.mean_area_m2, 3)]
-            for x in p.sliced.sections]
+    rows = [[x["name"], num(x["z_bottom_mm"], 3), num(x["z_top_mm"], 3),
+             "constant" if x["constant"] else "varying", num(x["area_min_mm2"], 3),
+             num(x["area_max_mm2"], 3), num(x["mean_area_mm2"], 3)] for x in p.sections_mm()]
     used = [x for x in parameter_table(r.meta.params) if x["name"] in USED_PARAMETERS]
     params = [[x["name"], f"{x['value']:g}", f"{x['default']:g}", x["unit"],
                "changed" if x["value"] != x["default"] else ""] for x in used]
@@ -84,8 +82,8 @@ def _comparison_section(r: Any) -> list[str]:
 
 
 def _paper_section(r: Any) -> list[str]:
-    rows = [[a.mode, num(a.f1d_hz), num(f, 0), pct(rel(a.f1d_hz, f))]
-            for a, f in zip(r.compare.axial, PAPER["table1_hz"], strict=False)]
+    rows = [[x["mode"], num(x["f1d_hz"]), num(x["paper_hz"], 0), pct(x["rel_diff"])]
+            for x in r.beside_paper()]
     return ["## This chisel beside the paper's",
             "This chisel is not the paper's: the columns compare its converged rod with the "
             "paper's Table 1, so their differences are the design change, not errors of the "

@@ -199,3 +199,56 @@ def test_results_json_carries_the_context_block(quick):
     assert results["tool"]["name"] == "chisel" and results["created"]
     assert results["parameters"] == {k: v for k, v in vars(ChiselParams()).items()}
     assert results["options"]["quick"] is True
+
+
+@pytest.fixture(scope="module")
+def cad_study(tmp_path_factory, mesh_cache):
+    """``study --cad`` on a chisel nobody tuned the code to, at the cheapest settings that
+    still refine the rod and the prism (pytetwild's mesh, ~9 s, is most of its cost):
+    (results.json, report.md, out)."""
+    from chisel.geometry import ChiselParams
+    from chisel.geometry.step import read_cad
+    from chisel.studies.cad_study import run_cad_study
+    from chisel.studies.report import write_report
+    from step_fixtures import other_chisel, write
+
+    out = tmp_path_factory.mktemp("cadstudy")
+    cad = read_cad(write(other_chisel(), out / "other.step"))
+    options = StudyOptions.preset(quick=True, h_mm=8.0, n_axial=2, n_bending=0, levels_1d=3,
+                                  conv_levels=2, mesh_cache=str(mesh_cache))
+    result = run_cad_study(cad, ChiselParams(gauge_from_impact_mm=40.0), options,
+                           cache=StepCache(out / ".cache"), out=out)
+    write_report(result, out)
+    return json.loads((out / "results.json").read_text()), (out / "report.md").read_text(), out
+
+
+@pytest.mark.slow
+def test_cad_study_is_about_that_chisel(cad_study):
+    results, report, out = cad_study
+    cad = results["cad"]
+    assert cad["solid"]["file"].endswith("other.step") and len(cad["profile"]["sections"]) == 4
+    assert cad["mass_kg"]["rod"] == pytest.approx(cad["mass_kg"]["cad"], rel=1e-4)
+    assert cad["gauge_z_mm"] == pytest.approx(260.0 - 40.0)  # gauge_from_impact_mm
+    axial = results["compare"]["axial"]
+    assert len(axial) == 2 and all(a["mac"] > 0.9 and abs(a["rel_diff"]) < 0.03 for a in axial)
+    assert results["convergence_1d"]["levels"][0]["label"].startswith("16 mm")
+    assert (out / results["figures"]["area"]).stat().st_size > 10_000
+    assert "# Chisel study of other.step" in report and "this chisel vs the paper's" in report
+    assert "## The paper reproduced" not in report and "| ram_length_mm" not in report
+    assert all(o["step"] in report for o in results["omitted"]) and len(results["omitted"]) >= 4
+    html = (out / "report.html").read_text()
+    assert html.count("data:image/png;base64,") == len(results["renders"]["modes"]) + 4
+
+
+@pytest.mark.slow
+def test_every_number_in_the_cad_report_comes_from_results_json(cad_study):
+    results, report, _ = cad_study
+    strings, numbers = [], []
+    _leaves(results, strings, numbers)
+    text = LINK.sub("]", report)
+    for s in sorted((s for s in strings if len(s) > 20), key=len, reverse=True):
+        text = text.replace(s, " ")
+    tokens = NUMBER.findall(text)
+    assert len(tokens) > 100
+    missing = [t for t in tokens if not _printed_from(t, np.array(numbers))]
+    assert not missing, f"numbers in report.md not in results.json: {missing[:20]}"
