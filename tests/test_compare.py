@@ -12,7 +12,7 @@ from chisel.fem1d import rayleigh_love_hz, rod_modes, uniform_rod
 from chisel.fem3d.mesh import box_tet_mesh
 from chisel.geometry import AreaProfile, nominal_profile
 from chisel.studies.cli import main
-from chisel.studies.compare import compare_1d_3d, hybrid_profile, rod_shapes_at
+from chisel.studies.compare import area_assumptions, compare_1d_3d, hybrid_profile, rod_shapes_at
 from chisel.studies.mac import mac, mac_matrix
 
 
@@ -56,37 +56,45 @@ def test_rayleigh_love_formula():
                             poisson_ratio=0.3) == pytest.approx(100.0 / math.sqrt(1.0009))
 
 
-@pytest.mark.slow
-def test_default_chisel_axial_modes_pair_by_mac(chisel, tmp_path):
+@pytest.fixture(scope="module")
+def compared(chisel, tmp_path_factory):
+    """One 3D solve shared by the comparison tests: the coarse nominal solid (pytetwild meshes
+    it in a few seconds, the drawing's fillets take minutes at any size) against the rod, the
+    area assumptions and their measurement taken on the drawing solid's B-rep."""
     from chisel.geometry.mesh import mesh_solid
 
-    mesh = mesh_solid(chisel, h_mm=8.0, kind="nominal", cache_dir=tmp_path)
-    result = compare_1d_3d(chisel, mesh=mesh, measured=nominal_profile(chisel), budget=False)
-    data = result.to_dict()
+    mesh = mesh_solid(chisel, h_mm=8.0, kind="nominal", cache_dir=tmp_path_factory.mktemp("m"))
+    return compare_1d_3d(chisel, mesh=mesh, budget=False)
+
+
+@pytest.mark.slow
+def test_default_chisel_axial_modes_pair_by_mac(chisel, compared):
+    data = compared.to_dict()
     assert len(data["axial"]) == 4
-    diagonal = np.diag(result.mac_matrix)
+    diagonal = np.diag(compared.mac_matrix)
     assert np.all(diagonal >= 0.9), diagonal
-    assert np.all(result.mac_matrix - np.diag(diagonal) < 0.5)
+    assert np.all(compared.mac_matrix - np.diag(diagonal) < 0.5)
     for row in data["axial"]:
         assert abs(row["rel_diff_fine"]) < 0.05 and row["mac"] >= 0.9
     for row in data["damping"]:
         assert row["xi_3d_projected"] == pytest.approx(row["xi_3d"], rel=1e-9)
     assert (data["damping_law"]["law"], data["damping_law"]["alpha_per_s"]) == ("paper", 3153.7)
     assert set(data["mesh"]) >= {"nodes", "tets", "order", "dofs"}
-    for case in data["area_assumptions"]["cases"]:
+    same = area_assumptions(chisel, compared.f3d_hz, measured=nominal_profile(chisel))
+    for case in same.to_dict()["cases"]:
         np.testing.assert_allclose(case["rel_diff_vs_nominal"], 0.0, atol=tol.SAME_ROD_REL)
 
 
 @pytest.mark.slow
-def test_default_compare_measures_the_area_assumptions_on_the_drawing(chisel, tmp_path):
-    from chisel.geometry.mesh import mesh_solid
-
-    mesh = mesh_solid(chisel, h_mm=8.0, cache_dir=tmp_path)  # the drawing solid
-    data = compare_1d_3d(chisel, mesh=mesh, n_axial=2, budget=False).to_dict()
+def test_default_compare_measures_the_area_assumptions_on_the_drawing(compared):
+    data = compared.to_dict()
     m = data["area_measurement"]
     together = np.array(m["together"]["rel_change"])
     assert np.all(np.abs(together) > 1e-3)  # real features, not the CAD checked against itself
+    assert np.any(np.abs(np.array(data["area_assumptions"]["cases"][-1]["rel_diff_vs_nominal"]))
+                  > 1e-3)  # the comparison's own table is sliced on the drawing too
     f3, f_all = np.array(m["f3d_hz"]), np.array(m["together"]["f1d_hz"])
+    assert f3 == pytest.approx(compared.f3d_hz, rel=1e-12)
     assert m["remainder_rel"] == pytest.approx(f3 / f_all - 1, rel=1e-12)
     gap = f3 - np.array(m["f1d_nominal_hz"])
     assert m["together"]["share_of_gap"] == pytest.approx((f_all - m["f1d_nominal_hz"]) / gap)
