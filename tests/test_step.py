@@ -37,13 +37,14 @@ def _rod(sliced, p):
     return sliced_rod(sliced, youngs_modulus=p.youngs_modulus_pa, density=p.density_kg_m3)
 
 
-def test_round_trip_gives_the_same_areas_mass_and_1d_frequencies(drawing, round_trip, chisel):
+def test_round_trip_gives_the_same_areas_mass_and_1d_frequencies(drawing, round_trip, chisel,
+                                                                 drawing_profile):
     assert np.abs(round_trip.axis_direction) == pytest.approx((1.0, 0.0, 0.0), abs=1e-12)
     assert round_trip.total_length_mm == pytest.approx(chisel.total_length_mm, rel=ROUND_TRIP_REL)
     for z in Z_CHECK_MM:
         assert section_area_mm2(round_trip.shape, z) == pytest.approx(
             section_area_mm2(drawing, z), rel=ROUND_TRIP_REL), z
-    direct = sliced_profile(drawing, chisel.total_length_mm)
+    direct = drawing_profile  # sliced_profile(drawing, ...), shared with other test files
     again = sliced_profile(round_trip.shape, round_trip.total_length_mm)
     rods = [_rod(s, chisel) for s in (direct, again)]
     assert rod_mass_kg(rods[1]) == pytest.approx(rod_mass_kg(rods[0]), rel=ROUND_TRIP_REL)
