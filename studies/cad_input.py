@@ -151,9 +151,11 @@ def cad_modes(cad: CadSolid, params: ChiselParams, options: Any) -> dict[str, An
     from chisel.studies.modes import SolidModesResult
 
     h_mm = options.h_mm or DEFAULT_H_MM
-    axial = find_axial_modes(mesh_cad(cad, params, h_mm=h_mm), Material.from_params(params),
-                             n_axial=options.n_axial, order=options.order)
-    result = SolidModesResult(axial=axial, mesh=mesh_info(axial, h_mm), source=str(cad.path))
+    mesh = mesh_cad(cad, params, h_mm=h_mm)
+    axial = find_axial_modes(mesh, Material.from_params(params), n_axial=options.n_axial,
+                             order=options.order)
+    result = SolidModesResult(axial=axial, mesh=mesh_info(axial, h_mm), source=str(cad.path),
+                              tet_mesh=mesh)
     return result.to_dict() | {"cad": cad.to_dict()}
 
 

@@ -252,3 +252,25 @@ def test_every_number_in_the_cad_report_comes_from_results_json(cad_study):
     assert len(tokens) > 100
     missing = [t for t in tokens if not _printed_from(t, np.array(numbers))]
     assert not missing, f"numbers in report.md not in results.json: {missing[:20]}"
+
+
+@pytest.mark.slow
+def test_cli_modes_3d_and_compare_on_the_same_step_chisel(cad_study, mesh_cache, monkeypatch,
+                                                          capsys):
+    """``modes --model 3d --cad`` and ``compare --cad`` through the CLI, on the study's STEP
+    file and its cached 8 mm mesh (same digest, so no second pytetwild run)."""
+    results, _, out = cad_study
+    monkeypatch.setenv("CHISEL_CACHE", str(mesh_cache))
+    step = str(out / "other.step")
+    assert main(["modes", "--model", "3d", "--cad", step, "--h-mm", "8", "--n-axial", "2",
+                 "--json"]) == 0
+    modes = json.loads(capsys.readouterr().out)
+    study_f3 = [a["f3d_hz"] for a in results["compare"]["axial"]]
+    assert [a["f_hz"] for a in modes["axial"]] == pytest.approx(study_f3, rel=1e-9)
+    assert modes["cad"]["file"] == step and modes["mesh"]["dofs"] == results["compare"]["mesh"][
+        "dofs"]
+    assert main(["compare", "--cad", step, "--h-mm", "8", "--n-axial", "2", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)["axial"]
+    assert [r["f3d_hz"] for r in rows] == pytest.approx(study_f3, rel=1e-9)
+    assert [r["f1d_hz"] for r in rows] == pytest.approx(
+        [a["f1d_hz"] for a in results["compare"]["axial"]], rel=1e-12)
