@@ -308,7 +308,7 @@ def _converge_3d(cad: CadSolid, params: ChiselParams, options: StudyOptions, cac
             base, material, order=order, levels=n, n_axial=options.n_axial,
             max_memory_gb=options.max_memory_gb, cache=cache, inputs=step,
             assumed_rate=sweeps[0].observed_order if sweeps else None))
-    return Convergence3DResult(solid=cad.path.name, sweeps=tuple(sweeps))
+    return Convergence3DResult(solid=f"STEP solid {cad.path.name}", sweeps=tuple(sweeps))
 
 
 def step_inputs(cad: CadSolid, params: ChiselParams, options: StudyOptions) -> dict[str, dict]:
