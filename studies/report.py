@@ -22,10 +22,10 @@ def write_report(result: Any, out: Path) -> dict[str, str]:
     """Write results.json, report.md and report.html of ``result`` into ``out``; their paths.
 
     ``result`` is a :class:`~chisel.studies.study.StudyResult` or, from ``study --cad``, a
-    :class:`~chisel.studies.cad_study.CadStudyResult` (its own report,
+    :class:`~chisel.studies.cad_study_types.CadStudyResult` (its own report,
     :mod:`chisel.studies.report_cad`).
     """
-    from chisel.studies.cad_study import CadStudyResult
+    from chisel.studies.cad_study_types import CadStudyResult
     from chisel.studies.report_cad import render_cad_markdown
 
     cad = isinstance(result, CadStudyResult)

@@ -1,5 +1,5 @@
 """The report of ``chisel study --cad FILE.step`` as markdown, from the typed
-:class:`~chisel.studies.cad_study.CadStudyResult`.
+:class:`~chisel.studies.cad_study_types.CadStudyResult`.
 
 It is about that chisel: the solid as read (file, units, axis, clamp end), its length and mass
 beside its rod's, the sections found on the sliced A(z) and the A(z) plot, the material and
@@ -39,9 +39,9 @@ def _solid_section(r: Any) -> list[str]:
         ["clamp face area [mm²]", num(s.clamp_area_mm2, 3), ""],
         ["impact face area [mm²]", num(s.impact_area_mm2, 3), ""],
         ["volume [mm³]", num(s.volume_mm3, 1), ""]])
-    rows = [[x["name"], num(x["z_bottom_mm"], 3), num(x["z_top_mm"], 3),
-             "constant" if x["constant"] else "varying", num(x["area_min_mm2"], 3),
-             num(x["area_max_mm2"], 3), num(x["mean_area_mm2"], 3)] for x in p.sections_mm()]
+    rows = [[x.name, num(x.z_bottom_mm, 3), num(x.z_top_mm, 3),
+             "constant" if x.constant else "varying", num(x.area_min_mm2, 3),
+             num(x.area_max_mm2, 3), num(x.mean_area_mm2, 3)] for x in p.sections_mm()]
     used = [x for x in parameter_table(r.meta.params) if x["name"] in USED_PARAMETERS]
     params = [[x["name"], f"{x['value']:g}", f"{x['default']:g}", x["unit"],
                "changed" if x["value"] != x["default"] else ""] for x in used]
@@ -82,7 +82,7 @@ def _comparison_section(r: Any) -> list[str]:
 
 
 def _paper_section(r: Any) -> list[str]:
-    rows = [[x["mode"], num(x["f1d_hz"]), num(x["paper_hz"], 0), pct(x["rel_diff"])]
+    rows = [[x.mode, num(x.f1d_hz), num(x.paper_hz, 0), pct(x.rel_diff)]
             for x in r.beside_paper()]
     return ["## This chisel beside the paper's",
             "This chisel is not the paper's: the columns compare its converged rod with the "
@@ -98,7 +98,7 @@ def _omitted_section(r: Any) -> list[str]:
 
 
 def render_cad_markdown(result: Any) -> str:
-    """The whole report of a :class:`~chisel.studies.cad_study.CadStudyResult`."""
+    """The whole report of a :class:`~chisel.studies.cad_study_types.CadStudyResult`."""
     meta, name = result.meta, result.solid.solid.file
     head = [f"# Chisel study of {name.rsplit('/', 1)[-1]}: its 1D rod against its 3D solid",
             f"{'Quick' if meta.options.quick else 'Full'} study; computed in "

@@ -91,8 +91,18 @@ def test_every_number_in_the_report_comes_from_results_json(quick):
 @pytest.mark.slow
 def test_an_interrupted_study_resumes_and_matches_the_uninterrupted_run(
         quick, tmp_path, mesh_cache, monkeypatch):
+    """The run is killed inside the P2 sweep; the rerun loads every finished step.
+
+    It starts from the quick run's finished 1D, comparison and P1 entries (copied; the 3D
+    comparison is the costly step and is not what a resume is about), so the killed run
+    computes the P2 levels and the 3D gauge records itself.
+    """
+    import shutil
+
     import chisel.studies.convergence3d as c3
 
+    shutil.copytree(quick / ".cache", tmp_path / ".cache",
+                    ignore=shutil.ignore_patterns("conv3d-p2-*", "gauge-3d-*"))
     real = c3.solve_axial
     calls = {"n": 0}
 
@@ -110,10 +120,10 @@ def test_an_interrupted_study_resumes_and_matches_the_uninterrupted_run(
     monkeypatch.setattr(c3, "solve_axial", real)
     assert main(args) == 0
     resumed = json.loads((tmp_path / "results.json").read_text())
-    loaded = resumed["meta"]["steps_loaded"]
-    assert loaded[:5] == ["paper", "converge-1d", "compare", "conv3d-p1-level0",
-                          "conv3d-p1-level1"], loaded
-    assert "conv3d-p1-level2" in resumed["meta"]["steps_computed"]
+    loaded, computed = resumed["meta"]["steps_loaded"], resumed["meta"]["steps_computed"]
+    assert loaded[:3] == ["paper", "converge-1d", "compare"], loaded
+    assert {"conv3d-p2-level0", "conv3d-p2-level1"} <= set(loaded), loaded
+    assert computed == ["conv3d-p2-level2", "gauge-3d"], computed
     reference = json.loads((quick / "results.json").read_text())
     for key in ("paper", "convergence_1d", "compare", "convergence_3d"):
         _assert_same(resumed[key], reference[key], key)
