@@ -46,14 +46,65 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-from chisel.damping.identify import identify
-from chisel.damping.records import load_record
+import scipy.linalg
+from chisel.damping.identify import IdentifyOptions, fit_window, identify
+from chisel.damping.records import Record, load_record
+from chisel.damping.timefit import nuisance_columns
 from chisel.studies.output import format_table
-from labrecords import FS, LabCase, cases, file_name, simulate, write  # the script's own folder
+from labrecords import (  # the script's own folder
+    FS,
+    LabCase,
+    LabMode,
+    cases,
+    file_name,
+    simulate,
+    truth,
+    write,
+)
+from scipy.special import erf
 
 LSCF_ORDER = 40  #: highest LSCF polynomial order
 LSCF_MIN_STABLE = 6  #: stable orders an LSCF pole cluster needs
 TARGETS = {"median": 0.002, "p90": 0.02, "coverage": 0.90}
+
+
+def crlb_xi(case: LabCase, seed: int, rec: Record, win: slice) -> np.ndarray:
+    """Cramér–Rao σ of ξ of each true mode of ``case`` from the samples the fit uses.
+
+    Model: the noise-free record (:func:`labrecords.truth`: the pulse-shaped impact through
+    the amplifier filter) on the fit's kept samples, Σ_k e^{−σ_k t}(a_k cos ω_k t + b_k sin
+    ω_k t) with the true σ_k, ω_k and (a_k, b_k) fitted to it, plus the offset and hum
+    columns the estimator carries (nuisance). Noise: the recipe's autocovariance (filtered,
+    decimated, quantised), a banded Toeplitz C restricted to the kept samples (clipped ones
+    dropped). F = Jᵀ C⁻¹ J over all (σ, ω, a, b, nuisance); σ_ξ by the delta method.
+    """
+    tr = truth(case, seed)
+    idx = np.arange(win.start, win.stop)[rec.keep[win]]
+    adc = rec.pretrigger_samples + idx
+    t, y0 = tr.time[adc], tr.strain[adc]
+    wn = np.array([2 * math.pi * m.fn_hz for m in case.modes])
+    xi = np.array([m.xi for m in case.modes])
+    sigma, omega = xi * wn, wn * np.sqrt(1 - xi**2)
+    env = np.exp(-np.outer(t, sigma))
+    ec, es = env * np.cos(np.outer(t, omega)), env * np.sin(np.outer(t, omega))
+    a, b = np.split(np.linalg.lstsq(np.hstack([ec, es]), y0, rcond=None)[0], 2)
+    jac = np.hstack([-t[:, None] * (a * ec + b * es), t[:, None] * (b * ec - a * es), ec, es,
+                     nuisance_columns(t, IdentifyOptions().hum_hz)])
+    acov = tr.noise_acov
+    band = np.zeros((len(acov), len(t)))
+    band[-1] = acov[0]
+    for m in range(1, len(acov)):  # a kept pair's covariance is that of its true lag
+        lag = adc[m:] - adc[:-m]
+        band[-1 - m, m:] = np.where(lag < len(acov), acov[np.minimum(lag, len(acov) - 1)], 0.0)
+    scale = 1.0 / np.linalg.norm(jac, axis=0)
+    fisher = (jac * scale).T @ scipy.linalg.solveh_banded(band, jac * scale)
+    cov = scale[:, None] * np.linalg.inv(fisher) * scale
+    out = []
+    for k in range(len(wn)):
+        g = np.zeros(len(scale))
+        g[k], g[len(wn) + k] = omega[k] ** 2 / wn[k] ** 3, -sigma[k] * omega[k] / wn[k] ** 3
+        out.append(math.sqrt(g @ cov @ g))
+    return np.array(out)
 
 
 def lscf(signal: np.ndarray, fs: float) -> list[tuple[float, float]]:
@@ -137,28 +188,87 @@ def _ours(path: Path, repeat: int = 1):
         t0 = time.perf_counter()
         res = identify(rec)
         times.append(time.perf_counter() - t0)
-    return [(m.f_hz, m.xi, m.xi_std) for m in res.modes], min(times), rec
+    return [(m.f_hz, m.xi, m.xi_std) for m in res.modes], float(np.median(times)), rec, res
 
 
-def run_cases(seeds: int, out: Path) -> tuple[dict, list]:
+def strata(case: LabCase, mode: LabMode) -> list[str]:
+    """The strata a true mode belongs to (besides "all")."""
+    snr = "<= 30" if case.snr_db <= 30 else "35-45" if case.snr_db <= 45 else ">= 50"
+    ms = "<= 5" if case.duration_s <= 5e-3 else "10-20" if case.duration_s <= 20e-3 else ">= 30"
+    out = [f"SNR {snr} dB", f"record {ms} ms"]
+    others = [m for m in case.modes if m is not mode]
+    if any(abs(m.fn_hz - mode.fn_hz) < 0.05 * mode.fn_hz for m in others):
+        out.append("close pair")
+    if mode.gain <= 0.05 * max(m.gain for m in case.modes):
+        out.append("weak (<= -26 dB)")
+    if mode.xi >= 0.05:
+        out.append("heavy (xi >= 0.05)")
+    if case.clip_fraction is not None:
+        out.append("clipped + hum")
+    if mode.gain == max(m.gain for m in case.modes):
+        out.append("strongest mode")
+    return out
+
+
+def run_cases(seeds: int, out: Path) -> tuple[dict, list, list[dict]]:
+    """Both estimators on every case and seed: tallies overall and per case, and one row per
+    true mode found by ours (error, ξ_std, Cramér–Rao σ, strata)."""
     tallies = {"ours": Tally(), "LSCF": Tally()}
-    per_case = []
+    per_case, modes = [], []
     for c in cases():
         case_t = {"ours": Tally(), "LSCF": Tally()}
         for seed in range(seeds):
             t, y = simulate(c, seed)
             fmt = c.formats[seed % len(c.formats)]
             path = write(out / file_name(c, seed, fmt), t, y, fmt)
-            found, dt, rec = _ours(path)
+            found, dt, rec, res = _ours(path)
             t0 = time.perf_counter()
             peer = lscf(rec.signal[rec.fit_start:], rec.sample_rate)
             dt_peer = time.perf_counter() - t0
-            for tal, (f, d) in ((tallies, (found, dt)), (case_t, (found, dt))):
-                tal["ours"].add(c.modes, f, d)
             for tal in (tallies, case_t):
+                tal["ours"].add(c.modes, found, dt)
                 tal["LSCF"].add(c.modes, peer, dt_peer)
+            bound = crlb_xi(c, seed, rec, fit_window(rec, res.stabilisation)[0])
+            for (m, i), b in zip(_match(c.modes, found)[0], bound, strict=True):
+                if i is not None:
+                    modes.append({"case": c.name, "strata": ["all", *strata(c, m)],
+                                  "xi": m.xi, "err": found[i][1] - m.xi, "std": found[i][2],
+                                  "crlb": b})
         per_case.append((c, case_t))
-    return tallies, per_case
+    return tallies, per_case, modes
+
+
+def mixture_quantile(sigmas: np.ndarray, q: float) -> float:
+    """The q-quantile of |e| pooled over Gaussian errors e_i ~ N(0, σ_i²) (bisection)."""
+    lo, hi = 0.0, 10.0 * float(np.max(sigmas))
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if np.mean(erf(mid / (math.sqrt(2) * sigmas))) < q else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def efficiency_rows(modes: list[dict], key: str) -> list[tuple]:
+    """Per stratum (``key`` = "strata") or case: our |Δξ|/ξ against the Cramér–Rao bound."""
+    groups: dict[str, list[dict]] = {}
+    for m in modes:
+        for g in (m[key] if key == "strata" else [m[key]]):
+            groups.setdefault(g, []).append(m)
+    rows = []
+    for g, ms in groups.items():
+        xi = np.array([m["xi"] for m in ms])
+        err, std, crlb = (np.array([m[k] for m in ms]) for k in ("err", "std", "crlb"))
+        z = err / crlb
+        rows.append((g, len(ms), f"{np.median(np.abs(err) / xi):.3%}",
+                     f"{mixture_quantile(crlb / xi, 0.5):.3%}",
+                     f"{np.percentile(np.abs(err) / xi, 90):.2%}",
+                     f"{mixture_quantile(crlb / xi, 0.9):.2%}",
+                     f"{np.sqrt(np.mean(z**2)):.2f}", f"{np.median(std / crlb):.2f}",
+                     f"{np.mean(np.abs(err) <= 2 * std):.0%}"))
+    return rows
+
+
+EFFICIENCY_HEAD = ("stratum", "modes", "median |dxi|/xi", "CRLB median", "p90", "CRLB p90",
+                   "rms dxi/CRLB", "xi_std/CRLB", "2 xi_std")
 
 
 def speed(out: Path) -> list[tuple]:
@@ -168,7 +278,7 @@ def speed(out: Path) -> list[tuple]:
         c: LabCase = replace(heavy, duration_s=dur)
         t, y = simulate(c, 0)
         path = write(out / f"speed-{dur:g}.csv", t, y, "csv")
-        _, dt, rec = _ours(path, repeat=3)
+        _, dt, rec, _ = _ours(path, repeat=5)
         rows.append((f"{dur * 1e3:g} ms", len(rec.signal), f"{dt:.2f}", f"{target:g}",
                      "met" if dt < target else "NOT met"))
     return rows
@@ -179,7 +289,7 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=4, help="records per case (4)")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
-        tallies, per_case = run_cases(args.seeds, Path(tmp))
+        tallies, per_case, modes = run_cases(args.seeds, Path(tmp))
         speeds = speed(Path(tmp))
     head = ("estimator", "found", "missed", "spurious", "median |dxi|/xi", "0.674 sigma",
             "p90", "2 sigma", "> 5 sigma", "s/record")
@@ -188,6 +298,12 @@ def main() -> None:
     print(format_table(head, rows))
     print("\nAll cases")
     print(format_table(head, [t.row(n) for n, t in tallies.items()]))
+    print("\nOurs against the Cramér–Rao bound of each true mode (CRLB median/p90: the "
+          "quantiles of |dxi|/xi an unbiased efficient estimator would reach; rms dxi/CRLB: "
+          "1 if efficient)")
+    print(format_table(EFFICIENCY_HEAD, efficiency_rows(modes, "strata")))
+    print()
+    print(format_table(EFFICIENCY_HEAD, efficiency_rows(modes, "case")))
     print("\nSpeed (heavy case, in-process identify)")
     print(format_table(("record", "samples", "s", "target s", ""), speeds))
     ours, peer = tallies["ours"], tallies["LSCF"]

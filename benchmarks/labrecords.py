@@ -97,23 +97,37 @@ def _structure(case: LabCase, t: NDArray[np.float64], pulse_s: float) -> NDArray
     return out
 
 
+def _shot(case: LabCase, rng: np.random.Generator) -> tuple[NDArray[np.float64], float]:
+    """(fine-grid times from the impact [s], pulse width [s]): the shot's first two draws."""
+    n = round((case.pretrigger_s + case.duration_s) * FS) * OVERSAMPLE
+    jitter = rng.uniform(0.0, 1.0 / FS)
+    t = np.arange(n) / (FS * OVERSAMPLE) - case.pretrigger_s - jitter
+    return t, case.pulse_s * rng.uniform(0.8, 1.2)
+
+
+def _input_noise(case: LabCase) -> float:
+    """σ of the white strain noise at the amplifier's input, before its filter [strain]."""
+    sigma = max(m.gain for m in case.modes) / 10 ** (case.snr_db / 20)
+    return sigma * math.sqrt(OVERSAMPLE * FS / 2 / FILTER_HZ)
+
+
+def _filter():
+    return butter(2, FILTER_HZ, fs=FS * OVERSAMPLE, output="sos")
+
+
 def simulate(case: LabCase, seed: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """(time [s] from the first sample, strain as the lab computes it [strain]) of one shot."""
     rng = np.random.default_rng(seed)
-    fine = FS * OVERSAMPLE
-    n = round((case.pretrigger_s + case.duration_s) * FS) * OVERSAMPLE
-    jitter = rng.uniform(0.0, 1.0 / FS)
-    t = np.arange(n) / fine - case.pretrigger_s - jitter
-    pulse = case.pulse_s * rng.uniform(0.8, 1.2)
+    t, pulse = _shot(case, rng)
+    n = len(t)
     strain = _structure(case, t, pulse)
     k = _chain_volts_per_strain()
-    sigma = max(m.gain for m in case.modes) / 10 ** (case.snr_db / 20)
-    noise_in = sigma * math.sqrt(OVERSAMPLE * FS / 2 / FILTER_HZ)  # white before the filter
+    noise_in = _input_noise(case)
     phase = rng.uniform(0, 2 * math.pi)
     hum = case.hum_strain * (np.sin(2 * math.pi * 50.0 * t + phase)
                              + 0.3 * np.sin(2 * math.pi * 150.0 * t + 2 * phase))
     volts = k * (strain + hum + noise_in * rng.standard_normal(n)) + GAIN * IMBALANCE_V
-    sos = butter(2, FILTER_HZ, fs=fine, output="sos")
+    sos = _filter()
     volts = sosfilt(sos, volts, zi=sosfilt_zi(sos) * volts[0])[0]  # running before the shot
     volts = volts[::OVERSAMPLE]
     rng_v = ADC_RANGE_V if case.clip_fraction is None else (
@@ -122,6 +136,36 @@ def simulate(case: LabCase, seed: int) -> tuple[NDArray[np.float64], NDArray[np.
     codes = np.clip(np.round(volts / q), -(2 ** (ADC_BITS - 1)), 2 ** (ADC_BITS - 1) - 1)
     time = np.arange(len(codes)) / FS
     return time, codes * q / k
+
+
+@dataclass(frozen=True)
+class Truth:
+    """What the shot's chain makes of the structure, noise-free: the Cramér–Rao yardstick."""
+
+    time: NDArray[np.float64]  #: each ADC sample's time from the impact's start [s], (n,)
+    strain: NDArray[np.float64]  #: the filtered structural strain, no noise or hum, (n,)
+    pulse_s: float  #: the hammer pulse's width [s]
+    noise_acov: NDArray[np.float64]  #: noise autocovariance at ADC lags 0, 1, ... [strain²]
+
+
+def truth(case: LabCase, seed: int, lags: int = 8) -> Truth:
+    """The noise-free record of :func:`simulate` (same draws) and its noise's autocovariance.
+
+    Noise: the input's white noise through the amplifier filter, taken every ``OVERSAMPLE``-th
+    sample (lags from the filter's impulse response), plus the ADC's quantisation, white with
+    variance q²/12 (q of a clipped case from the noise-free peak).
+    """
+    t, pulse = _shot(case, np.random.default_rng(seed))
+    sos = _filter()
+    strain = sosfilt(sos, _structure(case, t, pulse))[::OVERSAMPLE]
+    impulse = sosfilt(sos, np.r_[1.0, np.zeros(OVERSAMPLE * 400)])
+    acov = np.array([impulse[:len(impulse) - OVERSAMPLE * j] @ impulse[OVERSAMPLE * j:]
+                     for j in range(lags)]) * _input_noise(case) ** 2
+    k = _chain_volts_per_strain()
+    rng_v = ADC_RANGE_V if case.clip_fraction is None else (
+        case.clip_fraction * float(np.max(np.abs(strain))) * k)
+    acov[0] += (2 * rng_v / 2**ADC_BITS / k) ** 2 / 12
+    return Truth(t[::OVERSAMPLE], strain, pulse, acov)
 
 
 def write(path: Path, time: NDArray[np.float64], strain: NDArray[np.float64], fmt: str) -> Path:

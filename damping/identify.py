@@ -37,6 +37,7 @@ from chisel.damping.spectrum import Peak, spectrum, spectrum_peaks
 from chisel.damping.subspace import Stabilisation, stabilisation
 from chisel.damping.timefit import ModeFit, TimeFit, fit_segments, segment, significance
 from numpy.typing import NDArray
+from threadpoolctl import threadpool_limits
 
 METHODS = ("fit", "hilbert", "logdec")  #: estimators; the first is the default
 SIGNIFICANCE = 8.0  #: amplitude / its std for a fitted mode to count as real
@@ -49,6 +50,7 @@ DECAY_FLOOR = 0.01  #: the fit ends where every mode has decayed below this × t
 MIN_FIT_SAMPLES = 1024  #: but it uses at least this many samples
 DUPLICATE_RESOLUTION = 0.1  #: fitted modes closer than this × 1/T are one mode fitted twice
 NYQUIST_MARGIN = 0.98  #: default f_max as a fraction of the Nyquist frequency
+BLAS_THREADS = 1  #: the matrices are small (320², N × 2K): threads only contend on a busy machine
 
 __all__ = ["METHODS", "Identification", "IdentifyOptions", "ModeEstimate", "RayleighFit",
            "fit_rayleigh", "identify", "single_mode_estimates", "summarize"]
@@ -273,6 +275,7 @@ def _count_note(found: int, asked: int | None, f_hi: float) -> list[str]:
             f"{missing} not found (below the noise, unresolved, or above the band)"]
 
 
+@threadpool_limits.wrap(limits=BLAS_THREADS, user_api="blas")
 def identify(record: Record, options: IdentifyOptions | None = None) -> Identification:
     """Identify f and ξ of the modes of ``record`` (at most ``options.n_modes``), and α, β.
 

@@ -17,7 +17,8 @@ into a :class:`Record` ready for identification:
   each ``NOISE_CHUNK_S`` of it, so that mains hum, drift and glitches do not count as noise;
   NaN without ``MIN_PRETRIGGER`` samples (the identification then reports its fit residual).
 * **clipping**: a run of ``CLIP_RUN`` or more equal samples at the record's maximum or minimum
-  (the ADC's flat tops); those samples and one either side are masked (``clip_mask``), and
+  (the ADC's flat tops) marks that level as a rail; every sample at it (shorter touches
+  included) and one either side are masked (``clip_mask``), and
   ``analysis_start`` is the first sample after the last clipped one (for estimators that need
   a contiguous decay).
 * **impact end** (``fit_start``): a hammer's pulse lasts some samples, during which the record
@@ -189,14 +190,15 @@ def read_record(path: str | Path, *, sample_rate: float | None = None, group: st
 
 
 def _clipped_runs(x: NDArray[np.float64]) -> NDArray[np.bool_]:
-    """Samples in runs of ≥ CLIP_RUN equal values at the global maximum or minimum."""
+    """Every sample at a rail: the global maximum or minimum, where some run of ≥ CLIP_RUN
+    equal samples shows that the ADC saturates there (a peak touching the rail for one or
+    two samples is clipped too)."""
     mask = np.zeros(x.size, bool)
     for level in (x.max(), x.min()):
         at = np.concatenate([[False], x == level, [False]]).astype(int)
         starts, ends = np.flatnonzero(np.diff(at) == 1), np.flatnonzero(np.diff(at) == -1)
-        for s, e in zip(starts, ends, strict=True):
-            if e - s >= CLIP_RUN:
-                mask[s:e] = True
+        if np.any(ends - starts >= CLIP_RUN):
+            mask |= x == level
     return mask
 
 

@@ -13,7 +13,8 @@ is *admissible* if 0 < ξ < ``MAX_XI`` and its damped frequency lies in (f_min, 
 chained from order to order: a pole continues the chain whose last pole (at the previous
 order) is nearest in frequency, if
 
-* |Δf| ≤ ``STAB_F`` · f  (frequency),
+* |Δf| ≤ ``STAB_F`` · f + ``STAB_F_BAND`` · ξf  (frequency: a heavily damped mode's pole
+  scatters across orders by a fraction of its half-power band 2ξf),
 * |Δξ| ≤ ``STAB_XI`` · ξ + ``STAB_XI_ABS``  (damping),
 * |ΔA| ≤ ``STAB_A`` · A  (amplitude),
 
@@ -41,6 +42,7 @@ HANKEL_ROWS = 320  #: rows L of the Hankel matrix
 AMPLITUDE_SAMPLES = 512  #: window samples of the amplitude fit at each order
 MAX_ORDER = 60  #: highest model order tried (30 pole pairs, noise poles included)
 STAB_F = 0.01  #: relative frequency change allowed between orders
+STAB_F_BAND = 0.5  #: and this × ξf, a quarter of the half-power band 2ξf
 STAB_XI = 0.2  #: relative ξ change allowed between orders
 STAB_XI_ABS = 0.002  #: absolute ξ change allowed (noise on light damping)
 STAB_A = 0.3  #: relative amplitude change allowed between orders
@@ -134,7 +136,8 @@ def _admissible(y, sample_rate, s, f_lo, f_hi, order) -> OrderPoles:
 
 def _matches(a: tuple[float, float, float], b: tuple[float, float, float]) -> bool:
     (fa, xa, aa), (fb, xb, ab) = a, b
-    return (abs(fa - fb) <= STAB_F * fa and abs(xa - xb) <= STAB_XI * xa + STAB_XI_ABS
+    return (abs(fa - fb) <= (STAB_F + STAB_F_BAND * min(xa, xb)) * fa
+            and abs(xa - xb) <= STAB_XI * xa + STAB_XI_ABS
             and abs(aa - ab) <= STAB_A * max(aa, ab))
 
 

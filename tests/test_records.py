@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from chisel.damping.readers import read_csv
-from chisel.damping.records import load_record, read_record
+from chisel.damping.records import RawRecord, load_record, prepare, read_record
 from chisel.damping.synthetic import RecordSpec, SyntheticMode, generate, write_csv, write_tdms
 
 MODES = (SyntheticMode(frequency_hz=5690.0, xi=0.02, amplitude=1e-4),)
@@ -58,6 +58,17 @@ def test_clipped_record_is_flagged_and_clipped_peaks_excluded(tmp_path):
     assert r.clipped
     clipped = np.flatnonzero(np.abs(r.signal + r.dc_offset) >= 6e-5 * (1 - 2**-15) - 1e-12)
     assert r.analysis_start > clipped.max()
+
+
+def test_a_peak_touching_a_rail_once_is_masked_too():
+    y = 1e-5 * np.sin(2 * np.pi * np.arange(2000) / 40.0) * np.exp(-np.arange(2000) / 800.0)
+    rail = 0.8 * y.max()
+    y = np.minimum(y, rail)  # the first peaks sit on the rail for several samples
+    touch = 1500 + int(np.argmax(y[1500:]))
+    y[touch] = rail  # a later peak reaches it for one sample only
+    r = prepare(RawRecord(source="touch", samples=y, sample_rate=250e3))
+    assert r.clip_mask[touch - r.pretrigger_samples]
+    assert r.clipped_samples == int(np.sum(y[r.pretrigger_samples:] == rail))
 
 
 def _write(tmp_path, name, text):
