@@ -22,8 +22,8 @@ median |error| a Gaussian estimator at that standard deviation has, i.e. what th
 allows (the fit's ξ_std is the Cramér–Rao bound, checked by the coverage). Times are wall
 seconds per record (one thread).
 
-Speed: a 20 ms and a 1 s record (250 kS/s) of the heavy case, identified in-process, the best
-of three runs (the machine is shared).
+Speed: 20 ms and 1 s records (250 kS/s) of the heavy case and of a light one whose modes ring
+for the whole second, identified in-process, the median of five runs (the machine is shared).
 
 Run: ``.venv/bin/python benchmarks/bench_identify.py [--seeds N]`` (sdypy-ema from the ``dev``
 extras).
@@ -271,16 +271,27 @@ EFFICIENCY_HEAD = ("stratum", "modes", "median |dxi|/xi", "CRLB median", "p90", 
                    "rms dxi/CRLB", "xi_std/CRLB", "2 xi_std")
 
 
+#: the speed test's long-lived record: four light modes (a close pair) ringing for the whole
+#: second, so that the fit has every sample to use (the heavy case's decay ends in 2 ms)
+LIGHT = LabCase(name="light, 1 s ringing", snr_db=40.0, modes=(
+    LabMode(fn_hz=5690, xi=0.0005, gain=1e-4), LabMode(fn_hz=5861, xi=0.0008, gain=6e-5),
+    LabMode(fn_hz=15900, xi=0.001, gain=5e-5), LabMode(fn_hz=26800, xi=0.003, gain=3e-5)))
+
+
 def speed(out: Path) -> list[tuple]:
+    """Wall time of identify (median of 5 runs) on 20 ms and 1 s records."""
     heavy = next(c for c in cases() if c.name.startswith("heavy"))
     rows = []
-    for dur, target in ((20e-3, 1.0), (1.0, 5.0)):
-        c: LabCase = replace(heavy, duration_s=dur)
+    for base, dur, target in ((heavy, 20e-3, 1.0), (heavy, 1.0, 5.0), (LIGHT, 20e-3, 1.0),
+                              (LIGHT, 1.0, 5.0)):
+        c: LabCase = replace(base, duration_s=dur)
         t, y = simulate(c, 0)
         path = write(out / f"speed-{dur:g}.csv", t, y, "csv")
-        _, dt, rec, _ = _ours(path, repeat=5)
-        rows.append((f"{dur * 1e3:g} ms", len(rec.signal), f"{dt:.2f}", f"{target:g}",
-                     "met" if dt < target else "NOT met"))
+        found, dt, rec, res = _ours(path, repeat=5)
+        fit = fit_window(rec, res.stabilisation)[0]
+        rows.append((base.name.split(",")[0], f"{dur * 1e3:g} ms", len(rec.signal),
+                     fit.stop - fit.start, f"{len(found)}/{len(c.modes)}", f"{dt:.2f}",
+                     f"{target:g}", "met" if dt < target else "NOT met"))
     return rows
 
 
@@ -304,8 +315,9 @@ def main() -> None:
     print(format_table(EFFICIENCY_HEAD, efficiency_rows(modes, "strata")))
     print()
     print(format_table(EFFICIENCY_HEAD, efficiency_rows(modes, "case")))
-    print("\nSpeed (heavy case, in-process identify)")
-    print(format_table(("record", "samples", "s", "target s", ""), speeds))
+    print("\nSpeed (in-process identify, one BLAS thread; the machine is shared, so medians)")
+    print(format_table(("case", "record", "samples", "fitted", "modes", "s (median of 5)",
+                        "target s", ""), speeds))
     ours, peer = tallies["ours"], tallies["LSCF"]
     z = np.array(ours.z)
     checks = [("ours finds more modes than LSCF", ours.found > peer.found),

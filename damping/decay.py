@@ -19,7 +19,6 @@ independent sample) of the band-passed noise.
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import dataclass
 
@@ -65,19 +64,27 @@ def _usable(x_env: NDArray[np.float64], noise: float, skip: int) -> slice:
 
 
 def extrema(x: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """(positions [samples], |heights|) of alternating-sign extrema, parabolically refined."""
+    """(positions [samples], |heights|) of alternating-sign extrema, parabolically refined.
+
+    One extremum between each pair of consecutive sign changes: the first largest |x|.
+    """
     s = np.sign(x)
     cross = np.flatnonzero(s[1:] * s[:-1] < 0)
-    pos, height = [], []
-    for a, b in itertools.pairwise(cross):
-        k = a + 1 + int(np.argmax(np.abs(x[a + 1:b + 1])))
-        if 0 < k < len(x) - 1:
-            ym, y0, yp = np.abs(x[k - 1:k + 2])
-            den = ym - 2 * y0 + yp
-            d = 0.5 * (ym - yp) / den if den < 0 else 0.0
-            pos.append(k + d)
-            height.append(y0 - 0.25 * (ym - yp) * d)
-    return np.array(pos), np.array(height)
+    if len(cross) < 2:
+        return np.array([]), np.array([])
+    ax = np.abs(x)
+    starts, stops = cross[:-1] + 1, cross[1:] + 1
+    seg = np.repeat(np.arange(len(starts)), stops - starts)
+    span = ax[starts[0]:stops[-1]]
+    top = np.maximum.reduceat(span, starts - starts[0])
+    hit = np.flatnonzero(span == top[seg])
+    _, first = np.unique(seg[hit], return_index=True)
+    k = starts[0] + hit[first]
+    k = k[(k > 0) & (k < len(x) - 1)]
+    ym, y0, yp = ax[k - 1], ax[k], ax[k + 1]
+    den = ym - 2 * y0 + yp
+    d = np.where(den < 0, 0.5 * (ym - yp) / np.where(den < 0, den, -1.0), 0.0)
+    return k + d, y0 - 0.25 * (ym - yp) * d
 
 
 def _skip(sample_rate: float, f_hz: float, w: float) -> float:

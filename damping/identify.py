@@ -30,6 +30,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from chisel.damping.blas import one_blas_thread
 from chisel.damping.decay import DecayEstimate, hilbert_envelope, log_decrement
 from chisel.damping.rayleighfit import RayleighFit, fit_rayleigh
 from chisel.damping.records import Record
@@ -37,7 +38,6 @@ from chisel.damping.spectrum import Peak, spectrum, spectrum_peaks
 from chisel.damping.subspace import Stabilisation, stabilisation
 from chisel.damping.timefit import ModeFit, TimeFit, fit_segments, segment, significance
 from numpy.typing import NDArray
-from threadpoolctl import threadpool_limits
 
 METHODS = ("fit", "hilbert", "logdec")  #: estimators; the first is the default
 SIGNIFICANCE = 8.0  #: amplitude / its std for a fitted mode to count as real
@@ -50,7 +50,6 @@ DECAY_FLOOR = 0.01  #: the fit ends where every mode has decayed below this × t
 MIN_FIT_SAMPLES = 1024  #: but it uses at least this many samples
 DUPLICATE_RESOLUTION = 0.1  #: fitted modes closer than this × 1/T are one mode fitted twice
 NYQUIST_MARGIN = 0.98  #: default f_max as a fraction of the Nyquist frequency
-BLAS_THREADS = 1  #: the matrices are small (320², N × 2K): threads only contend on a busy machine
 
 __all__ = ["METHODS", "Identification", "IdentifyOptions", "ModeEstimate", "RayleighFit",
            "fit_rayleigh", "identify", "single_mode_estimates", "summarize"]
@@ -194,6 +193,18 @@ def _above_noise(stab: Stabilisation, record: Record, samples: int) -> NDArray[n
     return np.array([m.pole for m in strongest])
 
 
+def _significant(seg, poles: NDArray[np.complex128]) -> NDArray[np.complex128]:
+    """Backward elimination: drop the least significant pole (:func:`significance`, amplitudes
+    fitted with all the others) until every one stands ``SIGNIFICANCE`` σ; one at a time, so
+    that a noise pole beside a weak real mode does not take the real one down with it."""
+    while len(poles) > 1:
+        sig = significance(seg, poles)
+        if sig.min() > SIGNIFICANCE:
+            break
+        poles = np.delete(poles, int(np.argmin(sig)))
+    return poles
+
+
 def time_domain_fit(record: Record, options: IdentifyOptions
                     ) -> tuple[TimeFit, Stabilisation, list[str], slice]:
     """Steps 1–3 of the pipeline: stable modes, the pruned joint fit, warnings, the window."""
@@ -208,7 +219,7 @@ def time_domain_fit(record: Record, options: IdentifyOptions
     y = record.signal[win]
     seg = segment(y, fs, t0=win.start / fs, keep=record.keep[win], hum_hz=options.hum_hz,
                   noise=record.noise_rms)
-    poles = poles[significance(seg, poles) > SIGNIFICANCE] if len(poles) > 1 else poles
+    poles = _significant(seg, poles)
     fit = None
     for _ in range(PRUNE_ROUNDS):
         if not len(poles):
@@ -275,7 +286,7 @@ def _count_note(found: int, asked: int | None, f_hi: float) -> list[str]:
             f"{missing} not found (below the noise, unresolved, or above the band)"]
 
 
-@threadpool_limits.wrap(limits=BLAS_THREADS, user_api="blas")
+@one_blas_thread
 def identify(record: Record, options: IdentifyOptions | None = None) -> Identification:
     """Identify f and ξ of the modes of ``record`` (at most ``options.n_modes``), and α, β.
 

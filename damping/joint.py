@@ -17,8 +17,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from chisel.damping.blas import one_blas_thread
 from chisel.damping.identify import (
-    BLAS_THREADS,
     SIGNIFICANCE,
     Identification,
     IdentifyOptions,
@@ -27,7 +27,6 @@ from chisel.damping.identify import (
 )
 from chisel.damping.rayleighfit import RayleighFit, fit_rayleigh
 from chisel.damping.timefit import TimeFit, fit_segments, segment
-from threadpoolctl import threadpool_limits
 
 MATCH_F = 0.01  #: relative frequency tolerance for one mode in two records
 RATE_MATCH = 1e-6  #: sample rates within this (relative) are one rate (CSV time rounding)
@@ -95,7 +94,7 @@ def _own(results, joint: list[ModeEstimate]) -> tuple[tuple[ModeEstimate | None,
     return tuple(out)
 
 
-@threadpool_limits.wrap(limits=BLAS_THREADS, user_api="blas")
+@one_blas_thread
 def identify_joint(results: list[Identification],
                    options: IdentifyOptions | None = None) -> JointIdentification:
     """The joint fit of the records behind ``results`` (module docstring).

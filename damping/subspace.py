@@ -3,10 +3,11 @@ r"""Automatic model order: ESPRIT poles over a range of orders and a stabilisati
 Estimator (ESPRIT on a Hankel matrix, Roy–Kailath). The first ``N_w`` analysed samples y_0..
 form the Hankel matrix H (``L`` rows, ``N_w − L + 1`` columns, L a few hundred: the issue's
 speed note). Its ``n`` leading left singular vectors U_n, the eigenvectors of the L × L matrix
-HHᵀ (one eigen-decomposition serves every order), span the signal subspace; with U↑, U↓ the
-rows without the last / first, the discrete poles are the eigenvalues z of U↑⁺U↓ and
-s = fs·ln z = −σ + iω. Modal amplitudes at each order follow by linear least squares on the
-Vandermonde matrix z^k of the first ``AMPLITUDE_SAMPLES``.
+HHᵀ (one truncated eigen-decomposition, the leading ``max_order`` only, serves every order),
+span the signal subspace; with U↑, U↓ the rows without the last / first, the discrete poles
+are the eigenvalues z of U↑⁺U↓ and s = fs·ln z = −σ + iω. Modal amplitudes at each order
+follow by linear least squares on the Vandermonde matrix z^k of the first
+``AMPLITUDE_SAMPLES``.
 
 Stabilisation criterion (stated once). Orders n = 2, 4, …, ``max_order``. A pole with Im s > 0
 is *admissible* if 0 < ξ < ``MAX_XI`` and its damped frequency lies in (f_min, f_max). Poles are
@@ -35,9 +36,12 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
+from chisel.damping.blas import one_blas_thread
 from numpy.typing import NDArray
 
 WINDOW_SAMPLES = 4096  #: most samples given to the subspace step (a window, not the record)
+SHORT_WINDOW_SAMPLES = 512  #: the second, short window (heavily damped weak modes)
+SHORT_DOMINANCE = 2.0  #: a short-window mode replaces long-window ones this many times weaker
 HANKEL_ROWS = 320  #: rows L of the Hankel matrix
 AMPLITUDE_SAMPLES = 512  #: window samples of the amplitude fit at each order
 MAX_ORDER = 60  #: highest model order tried (30 pole pairs, noise poles included)
@@ -103,8 +107,9 @@ def esprit_orders(y: NDArray[np.float64], sample_rate: float, orders: range,
     """Continuous poles s [1/s] of ``y`` at each model order in ``orders`` (one SVD)."""
     rows = min(rows, len(y) // 3)
     hankel = scipy.linalg.hankel(y[:rows], y[rows - 1:])
-    _, u = scipy.linalg.eigh(hankel @ hankel.T)  # left singular vectors of H, cheaper
-    u = u[:, ::-1]
+    lead = min(max(orders), rows - 1)  # truncated: only the leading singular vectors
+    _, u = scipy.linalg.eigh(hankel @ hankel.T, subset_by_index=[rows - lead, rows - 1])
+    u = u[:, ::-1]  # left singular vectors of H (eigenvectors of HHᵀ: cheaper), descending
     out = []
     for n in orders:
         un = u[:, :min(n, rows - 1)]
@@ -182,26 +187,9 @@ def _same(a: StableMode, b: StableMode) -> bool:
     return abs(a.damped_hz - b.damped_hz) <= max(STAB_F * b.damped_hz, band)
 
 
-def stabilisation(y: NDArray[np.float64], sample_rate: float, *, f_min: float, f_max: float,
-                  max_order: int = MAX_ORDER) -> Stabilisation:
-    """The stabilisation diagram of the free decay ``y`` and its stable modes (module doc).
-
-    Parameters
-    ----------
-    y
-        Free-decay samples [strain] from the impact on, offset removed; the first
-        ``WINDOW_SAMPLES`` are used.
-    sample_rate
-        [Hz].
-    f_min, f_max
-        Band of damped frequencies searched [Hz].
-
-    Returns
-    -------
-    Stabilisation
-    """
-    y = np.asarray(y[:WINDOW_SAMPLES], float)
-    y = y - y.mean()
+def _stable(y: NDArray[np.float64], sample_rate: float, f_min: float, f_max: float,
+            max_order: int) -> tuple[list[OrderPoles], list[StableMode]]:
+    """The diagram's orders and the stable modes (distinct, longest chains first) of ``y``."""
     max_order = min(max_order, 2 * ((min(HANKEL_ROWS, len(y) // 3) - 2) // 2))
     order_range = range(2, max_order + 1, 2)
     poles = esprit_orders(y, sample_rate, order_range)
@@ -215,5 +203,43 @@ def stabilisation(y: NDArray[np.float64], sample_rate: float, *, f_min: float, f
     for m in sorted((_mode(orders, c) for c in stable_chains), key=lambda m: -m.orders):
         if all(not _same(m, o) for o in modes):
             modes.append(m)
+    return orders, modes
+
+
+@one_blas_thread
+def stabilisation(y: NDArray[np.float64], sample_rate: float, *, f_min: float, f_max: float,
+                  max_order: int = MAX_ORDER) -> Stabilisation:
+    """The stabilisation diagram of the free decay ``y`` and its stable modes (module doc).
+
+    Two windows: the first ``WINDOW_SAMPLES`` (the diagram; it resolves close, light modes)
+    and the first ``SHORT_WINDOW_SAMPLES``. A heavily damped weak mode lives a few dozen
+    samples: over the long window the noise's singular values (σ(√L + √K)) grow past its
+    own (A·N_eff), over the short one they do not. A short window's stable mode is added if
+    no long window's mode is the same (:func:`_same`), and replaces those that are if it is
+    ``SHORT_DOMINANCE`` times stronger than they are together (the long window then saw
+    noise poles there; a close pair it resolved is not replaced by their blend).
+
+    Parameters
+    ----------
+    y
+        Free-decay samples [strain] from the impact on, offset removed.
+    sample_rate
+        [Hz].
+    f_min, f_max
+        Band of damped frequencies searched [Hz].
+
+    Returns
+    -------
+    Stabilisation
+    """
+    y = np.asarray(y[:WINDOW_SAMPLES], float)
+    y = y - y.mean()
+    orders, modes = _stable(y, sample_rate, f_min, f_max, max_order)
+    if len(y) >= 2 * SHORT_WINDOW_SAMPLES:
+        short = y[:SHORT_WINDOW_SAMPLES] - y[:SHORT_WINDOW_SAMPLES].mean()
+        for m in _stable(short, sample_rate, f_min, f_max, max_order)[1]:
+            same = [o for o in modes if _same(m, o)]
+            if sum(o.amplitude for o in same) * SHORT_DOMINANCE < m.amplitude:
+                modes = [o for o in modes if o not in same] + [m]
     return Stabilisation(tuple(orders), tuple(sorted(modes, key=lambda m: m.damped_hz)),
                          len(y), (f_min, f_max))

@@ -29,6 +29,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from chisel.damping.blas import one_blas_thread
 from numpy.typing import NDArray
 from scipy.optimize import least_squares
 
@@ -218,6 +219,7 @@ def significance(seg: Segment, poles: NDArray[np.complex128]) -> NDArray[np.floa
     return amp[0] / np.maximum(std[0], 1e-300)
 
 
+@one_blas_thread
 def fit_segments(segs: list[Segment], poles: NDArray[np.complex128]) -> TimeFit:
     """Least-squares fit of damped sinusoids started at ``poles`` (s = −σ + iω, Im s > 0).
 
