@@ -41,6 +41,7 @@ from numpy.typing import NDArray
 
 WINDOW_SAMPLES = 4096  #: most samples given to the subspace step (a window, not the record)
 SHORT_WINDOW_SAMPLES = 512  #: the second, short window (heavily damped weak modes)
+SHORT_MAX_ORDER = 30  #: its highest order (a short window holds fewer noise poles)
 SHORT_DOMINANCE = 2.0  #: a short-window mode replaces long-window ones this many times weaker
 HANKEL_ROWS = 320  #: rows L of the Hankel matrix
 AMPLITUDE_SAMPLES = 512  #: window samples of the amplitude fit at each order
@@ -237,7 +238,7 @@ def stabilisation(y: NDArray[np.float64], sample_rate: float, *, f_min: float, f
     orders, modes = _stable(y, sample_rate, f_min, f_max, max_order)
     if len(y) >= 2 * SHORT_WINDOW_SAMPLES:
         short = y[:SHORT_WINDOW_SAMPLES] - y[:SHORT_WINDOW_SAMPLES].mean()
-        for m in _stable(short, sample_rate, f_min, f_max, max_order)[1]:
+        for m in _stable(short, sample_rate, f_min, f_max, SHORT_MAX_ORDER)[1]:
             same = [o for o in modes if _same(m, o)]
             if sum(o.amplitude for o in same) * SHORT_DOMINANCE < m.amplitude:
                 modes = [o for o in modes if o not in same] + [m]

@@ -49,6 +49,14 @@ def test_close_pair_three_percent_apart_is_two_modes():
     _within(res, pair)
 
 
+def test_a_weak_heavily_damped_mode_is_found():
+    # mode 3 lives ~9 effective samples: below the long window's noise singular values
+    weak = (SyntheticMode(frequency_hz=5690.0, xi=0.06, amplitude=1e-4),
+            SyntheticMode(frequency_hz=15900.0, xi=0.06, amplitude=3.5e-5),
+            SyntheticMode(frequency_hz=26800.0, xi=0.084, amplitude=1e-5))
+    _within(identify(_record(weak, snr_db=40.0, duration=10e-3)), weak)
+
+
 def test_modes_means_at_most_n():
     rec = _record(THREE, snr_db=50.0)
     assert len(identify(rec, IdentifyOptions(n_modes=1)).modes) == 1
