@@ -17,7 +17,7 @@ its noise σ (pre-trigger) where known.
 Uncertainties: cov θ = s² (JᵀJ)⁻¹ (s² = RSS/(N − P)), the marginal covariance of θ with the
 amplitudes eliminated, i.e. the Cramér–Rao bound for white noise. A lab's noise is coloured
 (amplifier filter, ADC dither), so each mode's rows and columns are scaled by √(S(f_k)/S̄),
-the residual's band-median periodogram at the mode's frequency over its median: a mode's
+the residual's band-median periodogram at the mode's frequency over the bands' mean: a mode's
 Jacobian columns are narrow-band, so that is the sandwich estimator's value for them (bins
 near the modes and in the nuisance span are left out of S: the fit absorbs the noise there).
 ξ and f_n follow by the delta method from (σ, ω).
@@ -155,7 +155,9 @@ def _colour(segs: list[Segment], resids: list[NDArray[np.float64]], f_hz: NDArra
     leaving out the bins within ``COLOUR_GUARD`` half-power bandwidths (or bins) of a fitted
     mode and the lowest ``COLOUR_GUARD`` × (nuisance columns) bins: the fit absorbs the noise
     there, and counting those dips would shrink the error bars.
-    S̄ is the median over the bands; a band with no bins left is interpolated.
+    S̄ is the mean over the bands (s² is the residual's mean power, so S(f)/S̄ must be relative
+    to the mean: a median over the bands under-scaled the low bands of the amplifier-filtered
+    noise by 3.5 %); a band with no bins left is interpolated.
     """
     edges = np.linspace(0.0, segs[0].sample_rate / 2, COLOUR_BANDS + 1)
     pooled: list[list[NDArray[np.float64]]] = [[] for _ in range(COLOUR_BANDS)]
@@ -174,7 +176,7 @@ def _colour(segs: list[Segment], resids: list[NDArray[np.float64]], f_hz: NDArra
     ok = np.isfinite(bands) & (bands > 0)
     if not ok.any():
         return np.ones(len(f_hz))
-    level = float(np.median(bands[ok]))
+    level = float(np.mean(bands[ok]))
     return np.sqrt(np.interp(f_hz, centre[ok], bands[ok]) / level)
 
 
