@@ -22,6 +22,12 @@ median |error| a Gaussian estimator at that standard deviation has, i.e. what th
 allows (the fit's ξ_std is the Cramér–Rao bound, checked by the coverage). Times are wall
 seconds per record (one thread).
 
+Yardstick: the Cramér–Rao bound of ξ of every true mode (:func:`crlb_xi`) on the samples the
+fit uses, with the recipe's own noise covariance; printed per stratum (SNR, record length, close
+pair, weak, heavy, clipped, strongest mode) and per case beside our |Δξ|/ξ: the quantiles an
+efficient unbiased estimator would reach (mixtures of the per-mode Gaussians), rms Δξ/CRLB
+(1 if efficient) and ξ_std/CRLB (1 if ξ_std is the bound).
+
 Speed: 20 ms and 1 s records (250 kS/s) of the heavy case and of a light one whose modes ring
 for the whole second, identified in-process, the median of five runs (the machine is shared).
 
