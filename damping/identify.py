@@ -3,7 +3,8 @@
 Pipeline of :func:`identify`:
 
 1. **model order**: the stabilisation diagram (:mod:`chisel.damping.subspace`) on a window of
-   the decay from the impact's end (clipped samples bridged by a spline) gives the stable
+   the decay from the impact's end (clipped samples bridged by a spline, then, in a second
+   pass, filled by the first pass's strong modes) gives the stable
    modes between ``f_min_hz`` and ``f_max_hz`` (Nyquist by default), however many there are;
 2. **refinement**: one joint nonlinear least-squares fit of all stable modes over every sample
    from the impact's end until the modes have decayed into the noise (clipped samples
@@ -36,7 +37,14 @@ from chisel.damping.rayleighfit import RayleighFit, fit_rayleigh
 from chisel.damping.records import Record
 from chisel.damping.spectrum import Peak, spectrum, spectrum_peaks
 from chisel.damping.subspace import Stabilisation, stabilisation
-from chisel.damping.timefit import ModeFit, TimeFit, fit_segments, segment, significance
+from chisel.damping.timefit import (
+    ModeFit,
+    TimeFit,
+    fit_segments,
+    predict,
+    segment,
+    significance,
+)
 from numpy.typing import NDArray
 
 METHODS = ("fit", "hilbert", "logdec")  #: estimators; the first is the default
@@ -50,6 +58,7 @@ DECAY_FLOOR = 0.01  #: the fit ends where every mode has decayed below this × t
 MIN_FIT_SAMPLES = 1024  #: but it uses at least this many samples
 DUPLICATE_RESOLUTION = 0.1  #: fitted modes closer than this × 1/T are one mode fitted twice
 NYQUIST_MARGIN = 0.98  #: default f_max as a fraction of the Nyquist frequency
+FILL_SIGNIFICANCE = 50.0  #: modes this many σ from zero fill a clipped record's flat tops
 
 __all__ = ["METHODS", "Identification", "IdentifyOptions", "ModeEstimate", "RayleighFit",
            "fit_rayleigh", "identify", "single_mode_estimates", "summarize"]
@@ -207,10 +216,34 @@ def _significant(seg, poles: NDArray[np.complex128]) -> NDArray[np.complex128]:
 
 def time_domain_fit(record: Record, options: IdentifyOptions
                     ) -> tuple[TimeFit, Stabilisation, list[str], slice]:
-    """Steps 1–3 of the pipeline: stable modes, the pruned joint fit, warnings, the window."""
+    """Steps 1–3 of the pipeline: stable modes, the pruned joint fit, warnings, the window.
+
+    A clipped record is done twice: with its flat tops bridged by a spline, then filled by
+    the first pass's modes that stand ``FILL_SIGNIFICANCE`` σ (a spline across a flat top is
+    no decay: its poles can hide a weak mode and add spurious ones; the weak modes of the
+    first pass may be such spurious ones, so they do not fill).
+    """
+    first = _one_pass(record, options, record.bridged())
+    strong = [m for m in first[0].modes if m.amplitude > FILL_SIGNIFICANCE * m.amplitude_std]
+    if not record.clipped or not strong:
+        return first
+    s = record.fit_start
+    model = predict(record.signal[s:], record.sample_rate, np.array([_pole(m) for m in strong]),
+                    keep=record.keep[s:], hum_hz=options.hum_hz)
+    filled = record.signal.copy()
+    filled[s:] = np.where(record.keep[s:], filled[s:], model)
+    try:
+        return _one_pass(record, options, filled)
+    except ValueError:  # the fill lost every mode: keep the spline's result
+        return first
+
+
+def _one_pass(record: Record, options: IdentifyOptions, decay: NDArray[np.float64]
+              ) -> tuple[TimeFit, Stabilisation, list[str], slice]:
+    """Stable modes of ``decay`` (the signal with clipped samples filled), the pruned fit."""
     fs = record.sample_rate
     f_lo, f_hi = f_band(record, options)
-    stab = stabilisation(record.bridged()[record.fit_start:], fs, f_min=f_lo, f_max=f_hi)
+    stab = stabilisation(decay[record.fit_start:], fs, f_min=f_lo, f_max=f_hi)
     if not stab.modes:
         raise ValueError(f"{record.source}: no stable mode between {f_lo:g} and {f_hi:.6g} Hz "
                          f"(stabilisation diagram up to order {stab.orders[-1].order})")

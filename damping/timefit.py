@@ -266,6 +266,16 @@ def fit_segments(segs: list[Segment], poles: NDArray[np.complex128]) -> TimeFit:
                    resid / w0, math.sqrt(s2) / w0, 1.0 - float(resid @ resid) / y2, s2)
 
 
+def predict(y: NDArray[np.float64], sample_rate: float, poles: NDArray[np.complex128], *,
+            keep: NDArray[np.bool_], hum_hz: float | None = None) -> NDArray[np.float64]:
+    """The model at every sample of ``y``: modes of the given ``poles`` [1/s] held fixed, their
+    amplitudes, the offset and the hum by linear least squares on the ``keep`` samples."""
+    t = np.arange(len(y)) / sample_rate
+    theta = np.column_stack([-poles.real, poles.imag]).ravel()
+    cols = np.hstack([*_columns(theta, t), nuisance_columns(t, hum_hz)])
+    return cols @ np.linalg.lstsq(cols[keep], y[keep], rcond=None)[0]
+
+
 def fit_modes(y: NDArray[np.float64], sample_rate: float, poles: NDArray[np.complex128], *,
               t0: float = 0.0, hum_hz: float | None = None,
               keep: NDArray[np.bool_] | None = None) -> TimeFit:

@@ -71,6 +71,16 @@ def test_clipped_peaks_are_masked_not_cut():
     _within(identify(rec), THREE)
 
 
+def test_flat_tops_refilled_by_the_strong_modes_leave_no_spurious_mode():
+    # the spline across this record's flat tops alone gives a 4th, spurious mode
+    modes = (SyntheticMode(frequency_hz=5690.0, xi=0.02, amplitude=1e-4),
+             SyntheticMode(frequency_hz=15900.0, xi=0.03, amplitude=4e-5),
+             SyntheticMode(frequency_hz=26800.0, xi=0.04, amplitude=2e-5))
+    rec = _record(modes, snr_db=45.0, duration=20e-3, full_scale=0.7e-4, seed=14)
+    assert rec.clipped
+    _within(identify(rec), modes)
+
+
 def test_a_long_record_is_analysed_over_a_window_with_a_warning(monkeypatch):
     monkeypatch.setattr(ident, "MAX_FIT_SAMPLES", 1500)
     rec = _record(THREE[:1], snr_db=60.0, duration=20e-3)
