@@ -39,6 +39,7 @@ from chisel.damping.spectrum import Peak, spectrum, spectrum_peaks
 from chisel.damping.subspace import Stabilisation, stabilisation
 from chisel.damping.timefit import (
     ModeFit,
+    Segment,
     TimeFit,
     fit_segments,
     predict,
@@ -202,7 +203,7 @@ def _above_noise(stab: Stabilisation, record: Record, samples: int) -> NDArray[n
     return np.array([m.pole for m in strongest])
 
 
-def _significant(seg, poles: NDArray[np.complex128]) -> NDArray[np.complex128]:
+def _significant(seg: Segment, poles: NDArray[np.complex128]) -> NDArray[np.complex128]:
     """Backward elimination: drop the least significant pole (:func:`significance`, amplitudes
     fitted with all the others) until every one stands ``SIGNIFICANCE`` σ; one at a time, so
     that a noise pole beside a weak real mode does not take the real one down with it."""
