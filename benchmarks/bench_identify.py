@@ -31,8 +31,8 @@ efficient unbiased estimator would reach (mixtures of the per-mode Gaussians), r
 Speed: 20 ms and 1 s records (250 kS/s) of the heavy case and of a light one whose modes ring
 for the whole second, identified in-process, the median of five runs (the machine is shared).
 
-Run: ``.venv/bin/python benchmarks/bench_identify.py [--seeds N]`` (sdypy-ema from the ``dev``
-extras).
+Run: ``.venv/bin/python benchmarks/bench_identify.py [--seeds N] [--only NAME]`` (sdypy-ema from
+the ``dev`` extras; ``--only``: the cases whose name contains NAME).
 """
 
 from __future__ import annotations
@@ -216,12 +216,13 @@ def strata(case: LabCase, mode: LabMode) -> list[str]:
     return out
 
 
-def run_cases(seeds: int, out: Path) -> tuple[dict, list, list[dict]]:
+def run_cases(seeds: int, out: Path, only: str = "") -> tuple[dict, list, list[dict]]:
     """Both estimators on every case and seed: tallies overall and per case, and one row per
-    true mode found by ours (error, ξ_std, Cramér–Rao σ, strata)."""
+    true mode found by ours (error, ξ_std, Cramér–Rao σ, strata); ``only``: the cases whose
+    name contains it."""
     tallies = {"ours": Tally(), "LSCF": Tally()}
     per_case, modes = [], []
-    for c in cases():
+    for c in (c for c in cases() if only in c.name):
         case_t = {"ours": Tally(), "LSCF": Tally()}
         for seed in range(seeds):
             t, y = simulate(c, seed)
@@ -304,9 +305,13 @@ def speed(out: Path) -> list[tuple]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=4, help="records per case (4)")
+    ap.add_argument("--only", default="", help="only the cases whose name contains this")
     args = ap.parse_args()
+    if not any(args.only in c.name for c in cases()):
+        ap.error(f"--only {args.only!r}: no case's name contains it "
+                 f"({', '.join(c.name for c in cases())})")
     with tempfile.TemporaryDirectory() as tmp:
-        tallies, per_case, modes = run_cases(args.seeds, Path(tmp))
+        tallies, per_case, modes = run_cases(args.seeds, Path(tmp), args.only)
         speeds = speed(Path(tmp))
     head = ("estimator", "found", "missed", "spurious", "median |dxi|/xi", "0.674 sigma",
             "p90", "2 sigma", "> 5 sigma", "s/record")

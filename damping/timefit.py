@@ -17,9 +17,9 @@ its noise σ (pre-trigger) where known.
 Uncertainties: cov θ = s² (JᵀJ)⁻¹ (s² = RSS/(N − P)), the marginal covariance of θ with the
 amplitudes eliminated, i.e. the Cramér–Rao bound for white noise. A lab's noise is coloured
 (amplifier filter, ADC dither), so each mode's rows and columns are scaled by √(S(f_k)/S̄),
-the residual's band-median periodogram at the mode's frequency over the bands' mean: a mode's
-Jacobian columns are narrow-band, so that is the sandwich estimator's value for them (bins
-near the modes and in the nuisance span are left out of S: the fit absorbs the noise there).
+the residual's spectrum at the mode's frequency over its mean, from the residual's first
+autocorrelation lags: a mode's Jacobian columns are narrow-band, so that is the sandwich
+estimator's value for them.
 ξ and f_n follow by the delta method from (σ, ω).
 """
 
@@ -35,8 +35,8 @@ from scipy.optimize import least_squares
 
 HUM_HARMONICS = 3  #: hum harmonics carried as nuisance terms
 MAX_NFEV_PER_PARAMETER = 20  #: iteration budget (a mode at the noise makes LM wander)
-COLOUR_BANDS = 8  #: frequency bands of the noise-colour estimate
-COLOUR_GUARD = 3.0  #: half-power bandwidths (at least bins) left out around each mode
+COLOUR_LAGS = 4  #: autocorrelation lags of the noise-colour estimate
+COLOUR_FLOOR = 0.1  #: least S(f)/S̄ it returns (a noise spectrum is positive)
 
 
 @dataclass(frozen=True)
@@ -147,37 +147,33 @@ def _jacobian(theta, segs):
     return np.vstack(blocks)
 
 
-def _colour(segs: list[Segment], resids: list[NDArray[np.float64]], f_hz: NDArray[np.float64],
-            xi: NDArray[np.float64]) -> NDArray[np.float64]:
-    """√(S(f)/S̄) of the residuals' noise spectrum at each of ``f_hz``.
+def _colour(segs: list[Segment], theta: NDArray[np.float64], f_hz: NDArray[np.float64]
+            ) -> NDArray[np.float64]:
+    """√(S(f)/S̄) of the residuals' noise at each of ``f_hz``, from their autocorrelation.
 
-    S is the median periodogram over ``COLOUR_BANDS`` equal bands, pooled over the records,
-    leaving out the bins within ``COLOUR_GUARD`` half-power bandwidths (or bins) of a fitted
-    mode and the lowest ``COLOUR_GUARD`` × (nuisance columns) bins: the fit absorbs the noise
-    there, and counting those dips would shrink the error bars.
-    S̄ is the mean over the bands (s² is the residual's mean power, so S(f)/S̄ must be relative
-    to the mean: a median over the bands under-scaled the low bands of the amplifier-filtered
-    noise by 3.5 %); a band with no bins left is interpolated.
+    The fit's residual e = P⊥n is the noise n with the model's span Q (N × p: nuisance and
+    modal columns) projected out, which takes the noise's share along Q away and makes e
+    correlate by −tr(QᵀS_kQ) (S_k: shift by k). Pooled over the records, with r_k = Σ e_n
+    e_{n+k}, the noise's ρ_k = (r_k (N − p)/r_0 + tr(QᵀS_kQ)) / (N − k) for k = 1 …
+    ``COLOUR_LAGS`` (first order in the colour), and S(f)/S̄ = 1 + 2 Σ_k ρ_k cos(2π f k/fs)
+    (S̄ the mean power, which s² estimates), floored at ``COLOUR_FLOOR``. A few lags hold an
+    amplifier filter's colour, each from every sample: a periodogram's band medians, from the
+    few bins left beside the modes and the nuisance span, put ξ_std at 0.4–0.7 of the
+    Cramér–Rao bound on some 2 ms records.
     """
-    edges = np.linspace(0.0, segs[0].sample_rate / 2, COLOUR_BANDS + 1)
-    pooled: list[list[NDArray[np.float64]]] = [[] for _ in range(COLOUR_BANDS)]
-    for g, r in zip(segs, resids, strict=True):
-        power = np.abs(np.fft.rfft(r)) ** 2 / max(len(r), 1)
-        freq = np.fft.rfftfreq(len(r), 1.0 / g.sample_rate)
-        guard = np.maximum(COLOUR_GUARD * xi * f_hz, COLOUR_GUARD * g.sample_rate / len(r))
-        free = np.all(np.abs(freq[:, None] - f_hz[None, :]) > guard[None, :], axis=1)
-        free &= freq > COLOUR_GUARD * g.q.shape[1] * g.sample_rate / len(r)  # nuisance span
-        k = np.clip(np.searchsorted(edges, freq, side="right") - 1, 0, COLOUR_BANDS - 1)
-        for b in range(COLOUR_BANDS):
-            pooled[b].append(power[free & (k == b)])
-    bands = np.array([np.median(np.concatenate(p)) if sum(map(len, p)) else np.nan
-                      for p in pooled])
-    centre = 0.5 * (edges[1:] + edges[:-1])
-    ok = np.isfinite(bands) & (bands > 0)
-    if not ok.any():
+    lags = np.arange(COLOUR_LAGS + 1)
+    r, trace, n, p = np.zeros(COLOUR_LAGS + 1), np.zeros(COLOUR_LAGS + 1), 0, 0
+    for g in segs:
+        *_, e, qp, _ = _solve(theta, g)
+        q = np.hstack([g.q, qp])
+        r += [float(e[:len(e) - k] @ e[k:]) for k in lags]
+        trace += [float(np.sum(q[:len(q) - k] * q[k:])) for k in lags]
+        n, p = n + len(e), p + q.shape[1]
+    if r[0] <= 0 or n <= p + COLOUR_LAGS:
         return np.ones(len(f_hz))
-    level = float(np.mean(bands[ok]))
-    return np.sqrt(np.interp(f_hz, centre[ok], bands[ok]) / level)
+    rho = (r[1:] * (n - p) / r[0] + trace[1:]) / (n - lags[1:] * len(segs))
+    ratio = 1 + 2 * np.cos(2 * np.pi * np.outer(f_hz / segs[0].sample_rate, lags[1:])) @ rho
+    return np.sqrt(np.maximum(ratio, COLOUR_FLOOR))
 
 
 def _mode(theta_k, cov, amp, amp_std, phase) -> ModeFit:
@@ -246,10 +242,7 @@ def fit_segments(segs: list[Segment], poles: NDArray[np.complex128]) -> TimeFit:
     n_lin = sum(len(theta) + g.q.shape[1] for g in segs)
     dof = max(len(resid) - len(theta) - n_lin, 1)
     s2 = float(resid @ resid) / dof
-    sizes = np.cumsum([len(g.t) for g in segs])[:-1]
-    wn = np.hypot(theta[0::2], theta[1::2])
-    colour = _colour(segs, np.split(resid, sizes), theta[1::2] / (2 * math.pi),
-                     theta[0::2] / wn)
+    colour = _colour(segs, theta, theta[1::2] / (2 * math.pi))
     scale = 1.0 / np.maximum(np.linalg.norm(jac, axis=0), 1e-300)
     cov = s2 * scale[:, None] * np.linalg.pinv((jac * scale).T @ (jac * scale)) * scale
     d = np.repeat(colour, 2)
