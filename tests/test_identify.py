@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from chisel.damping import RayleighCoefficients, rayleigh_coefficients
+from chisel.damping import RayleighCoefficients, rayleigh_coefficients, timefit
 from chisel.damping.decay import hilbert_envelope, log_decrement, ratio_decrement
 from chisel.damping.identify import IdentifyOptions, ModeEstimate, fit_rayleigh, identify, summarize
 from chisel.damping.records import RawRecord, Record, prepare
@@ -18,6 +18,7 @@ from tolerances import (
     BANDPASS_XI_REL,
     CALIBRATION_MIN_FRACTION,
     IDENT_EXACT_REL,
+    NOISE_COLOUR_ABS,
     OVERLAY_R2_MIN,
     PEAK_BIN_ABS,
     RATIO_DECREMENT_REL,
@@ -82,6 +83,18 @@ def test_xi_std_is_calibrated_over_seeds():
         truth = rec.spec.modes[0].xi
         hits.append(abs(res.modes[0].xi - truth) <= 2 * res.modes[0].xi_std)
     assert np.mean(hits) >= CALIBRATION_MIN_FRACTION, f"{np.mean(hits):.2f} within 2 sigma"
+
+
+def test_noise_colour_from_the_residual_matches_an_ma1_spectrum():
+    fs, n, f0 = 250e3, 20000, 5690.0
+    w = np.random.default_rng(3).standard_normal(n + 1)
+    noise = 1e-6 * (w[1:] + 0.5 * w[:-1])  # MA(1): rho_1 = 0.5 / 1.25 = 0.4
+    sigma, omega = 0.01 * 2 * math.pi * f0, 2 * math.pi * f0
+    t = np.arange(n) / fs
+    seg = timefit.segment(1e-4 * np.exp(-sigma * t) * np.sin(omega * t) + noise, fs, hum_hz=50.0)
+    f = np.array([f0, 60e3, 110e3])
+    ratio = timefit._colour([seg], np.array([sigma, omega]), f) ** 2
+    np.testing.assert_allclose(ratio, 1 + 0.8 * np.cos(2 * math.pi * f / fs), atol=NOISE_COLOUR_ABS)
 
 
 def test_paper_replica_fit_beats_raw_a1_a7():

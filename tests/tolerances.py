@@ -271,3 +271,6 @@ UNIT_REL = 1e-12
 #: differences (measured); 1e-9 is far below any change a flipped byte makes to a result.
 RECOMPUTED_REL = 1e-9
 RECOMPUTED_ABS = 1e-12  #: the same, for values that are zero (errors of the finest level)
+#: S(f)/S̄ of an MA(1) noise (ρ₁ = 0.4) from 20000 residual samples: ρ₁'s sampling error is
+#: 1/√N = 0.007, i.e. 0.014 in S(f)/S̄; 0.05 is 3.5 of those.
+NOISE_COLOUR_ABS = 0.05
