@@ -17,6 +17,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from chisel.damping.blas import one_blas_thread
 from chisel.damping.identify import (
     SIGNIFICANCE,
     Identification,
@@ -93,6 +94,7 @@ def _own(results, joint: list[ModeEstimate]) -> tuple[tuple[ModeEstimate | None,
     return tuple(out)
 
 
+@one_blas_thread
 def identify_joint(results: list[Identification],
                    options: IdentifyOptions | None = None) -> JointIdentification:
     """The joint fit of the records behind ``results`` (module docstring).

@@ -49,6 +49,14 @@ def test_close_pair_three_percent_apart_is_two_modes():
     _within(res, pair)
 
 
+def test_a_weak_heavily_damped_mode_is_found():
+    # mode 3 lives ~9 effective samples: below the long window's noise singular values
+    weak = (SyntheticMode(frequency_hz=5690.0, xi=0.06, amplitude=1e-4),
+            SyntheticMode(frequency_hz=15900.0, xi=0.06, amplitude=3.5e-5),
+            SyntheticMode(frequency_hz=26800.0, xi=0.084, amplitude=1e-5))
+    _within(identify(_record(weak, snr_db=40.0, duration=10e-3)), weak)
+
+
 def test_modes_means_at_most_n():
     rec = _record(THREE, snr_db=50.0)
     assert len(identify(rec, IdentifyOptions(n_modes=1)).modes) == 1
@@ -61,6 +69,16 @@ def test_clipped_peaks_are_masked_not_cut():
     rec = _record(THREE, snr_db=50.0, full_scale=1.0e-4)
     assert rec.clipped and rec.keep.sum() < len(rec.signal)
     _within(identify(rec), THREE)
+
+
+def test_flat_tops_refilled_by_the_strong_modes_leave_no_spurious_mode():
+    # the spline across this record's flat tops alone gives a 4th, spurious mode
+    modes = (SyntheticMode(frequency_hz=5690.0, xi=0.02, amplitude=1e-4),
+             SyntheticMode(frequency_hz=15900.0, xi=0.03, amplitude=4e-5),
+             SyntheticMode(frequency_hz=26800.0, xi=0.04, amplitude=2e-5))
+    rec = _record(modes, snr_db=45.0, duration=20e-3, full_scale=0.7e-4, seed=14)
+    assert rec.clipped
+    _within(identify(rec), modes)
 
 
 def test_a_long_record_is_analysed_over_a_window_with_a_warning(monkeypatch):
