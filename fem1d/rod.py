@@ -22,13 +22,13 @@ On constant sections both equal A; in the default tip they differ by 0.9, 2.1 an
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from chisel.geometry import SECTION_NAMES, AreaProfile, ChiselParams, chisel_sections, gauge_z, si
+from chisel.geometry.sections import Section
 from numpy.typing import NDArray
 
 PAPER_ELEMENTS = (4, 4, 4, 3)  #: elements per section in the paper (upper, lower shank, ram, tip)
@@ -65,18 +65,31 @@ class Rod:
         """Free degrees of freedom (one per node, less the clamp)."""
         return len(self.x) - int(self.clamped)
 
+    def element_coefficients(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(ρ Ā_e l_e / 6 [kg], E Ã_e / l_e [N/m]) of each element, (n_elements,) each."""
+        lengths = self.lengths
+        return (self.density * self.mass_area * lengths / 6.0,
+                self.youngs_modulus * self.stiffness_area / lengths)
+
+    def bands(self) -> tuple[NDArray[np.float64], ...]:
+        """Diagonals of M and K on the free DOFs: (M main, M off, K main, K off).
+
+        Main diagonals (n_dofs,), off-diagonals (n_dofs − 1,) [kg], [N/m]; node i collects
+        2m_{i−1} + 2m_i and k_{i−1} + k_i of its elements, the pair (i, i+1) m_i and −k_i.
+        """
+        me, ke = self.element_coefficients()
+        zero = np.zeros(1)
+        m_main = np.concatenate([zero, 2.0 * me]) + np.concatenate([2.0 * me, zero])
+        k_main = np.concatenate([zero, ke]) + np.concatenate([ke, zero])
+        n = self.n_dofs
+        return m_main[:n], me[: n - 1], k_main[:n], -ke[: n - 1]
+
     def matrices(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Global (M, K) on the free DOFs [kg], [N/m], dense (n_dofs, n_dofs)."""
-        n = len(self.x)
-        M, K = np.zeros((n, n)), np.zeros((n, n))
-        lengths = self.lengths
-        me = self.density * self.mass_area * lengths / 6.0
-        ke = self.youngs_modulus * self.stiffness_area / lengths
-        for e in range(len(lengths)):
-            M[e : e + 2, e : e + 2] += me[e] * np.array([[2.0, 1.0], [1.0, 2.0]])
-            K[e : e + 2, e : e + 2] += ke[e] * np.array([[1.0, -1.0], [-1.0, 1.0]])
-        free = slice(0, self.n_dofs)
-        return M[free, free], K[free, free]
+        m_main, m_off, k_main, k_off = self.bands()
+        M = np.diag(m_main) + np.diag(m_off, 1) + np.diag(m_off, -1)
+        K = np.diag(k_main) + np.diag(k_off, 1) + np.diag(k_off, -1)
+        return M, K
 
     def gauge_strain(self, u: NDArray[np.float64]) -> NDArray[np.float64]:
         """ε = (u_g − u_{g−1}) / l_{g−1} from nodal displacements u (n_dofs, ...) [-]."""
@@ -139,11 +152,7 @@ def rod_from_profile(
         xs.append(nodes[1:])
         owners += [names[i]] * n
     x = np.concatenate(xs)
-    z = top - x
-    mass = np.array([profile.mean_area(b, a) for a, b in itertools.pairwise(z)])
-    stiff = np.array(
-        [profile.harmonic_mean_area(b, a) for a, b in itertools.pairwise(z)]
-    )
+    mass, stiff = (m[::-1] for m in profile.element_means((top - x)[::-1]))
     g = len(x) // 2 if gauge is None else int(np.argmin(np.abs(x - (top - gauge))))
     if not 0 < g < len(x) - 1 or (gauge is not None and not np.isclose(x[g], top - gauge)):
         raise ValueError(f"gauge z = {gauge} m must lie strictly inside the rod")
@@ -158,14 +167,18 @@ def chisel_rod(
     clamped: bool = True,
 ) -> Rod:
     """The chisel as a rod (paper: 4/4/4/3 elements), areas from ``profile`` (default: A(z))."""
-    sections = chisel_sections(p)
+    return _sections_rod(p, chisel_sections(p), elements_per_section, profile, clamped)
+
+
+def _sections_rod(p: ChiselParams, sections: Sequence[Section], counts: Sequence[int],
+                  profile: AreaProfile | None, clamped: bool) -> Rod:
+    """:func:`chisel_rod` given the chisel's :func:`chisel_sections` (computed once)."""
     s = si(p)
-    bounds = [sections[0].z_top] + [sec.z_bottom for sec in sections]
     return rod_from_profile(
         profile or AreaProfile.from_sections(sections),
-        section_bounds=bounds,
-        elements_per_section=elements_per_section,
-        gauge=gauge_z(p),
+        section_bounds=[sections[0].z_top] + [sec.z_bottom for sec in sections],
+        elements_per_section=counts,
+        gauge=gauge_z(p, sections),
         youngs_modulus=s.youngs_modulus,
         density=s.density,
         section_names=SECTION_NAMES,
@@ -195,8 +208,9 @@ def converged_rod(
     Its discretisation error drops out of any 1D–3D difference; the counts follow the
     chisel's own section lengths (``--set ram_length_mm=300`` gets as fine a rod).
     """
-    counts = elements_for([s.length for s in chisel_sections(p)], element_length)
-    return chisel_rod(p, elements_per_section=counts, profile=profile)
+    sections = chisel_sections(p)
+    counts = elements_for([s.length for s in sections], element_length)
+    return _sections_rod(p, sections, counts, profile, True)
 
 
 def uniform_rod(

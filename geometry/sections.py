@@ -102,9 +102,12 @@ def chisel_sections(p: ChiselParams) -> tuple[Section, ...]:
     )
 
 
-def gauge_z(p: ChiselParams) -> float:
-    """Axial position of the strain gauges [m] (``gauge_ram_fraction`` down from the ram top)."""
-    ram = next(s for s in chisel_sections(p) if s.name == "ram")
+def gauge_z(p: ChiselParams, sections: Sequence[Section] | None = None) -> float:
+    """Axial position of the strain gauges [m] (``gauge_ram_fraction`` down from the ram top).
+
+    ``sections``: :func:`chisel_sections` of ``p`` if the caller has them already.
+    """
+    ram = next(s for s in sections or chisel_sections(p) if s.name == "ram")
     return ram.z_top - p.gauge_ram_fraction * ram.length
 
 
@@ -171,19 +174,47 @@ class AreaProfile:
 
     def integrals(self, z0: float, z1: float) -> tuple[float, float]:
         """Exact (∫ A dz [m^3], ∫ dz / A [1/m]) over [z0, z1] within the profile."""
-        cuts = np.concatenate([[z0], self.z[(self.z > z0) & (self.z < z1)], [z1]])
-        total, inverse = 0.0, 0.0
-        for a, b in itertools.pairwise(cuts):
-            mid = 0.5 * (a + b)
-            k = min(int(np.searchsorted(self.z, mid, side="right")) - 1, len(self.area_lo) - 1)
-            slope = (self.area_hi[k] - self.area_lo[k]) / (self.z[k + 1] - self.z[k])
-            fa = self.area_lo[k] + slope * (a - self.z[k])
-            fb = self.area_lo[k] + slope * (b - self.z[k])
-            total += 0.5 * (fa + fb) * (b - a)
-            inverse += (b - a) / fa if math.isclose(fa, fb) else (b - a) * math.log(fb / fa) / (
-                fb - fa
-            )
-        return total, inverse
+        total, inverse = self.element_integrals(np.array([z0, z1]))
+        return float(total[0]), float(inverse[0])
+
+    def element_integrals(
+        self, edges: ArrayLike
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Exact (∫ A dz [m^3], ∫ dz / A [1/m]) over each [edges[i], edges[i+1]], vectorised.
+
+        ``edges`` ascending, within the profile. Each element is cut at the profile's piece
+        ends inside it; on a cut [a, b] of piece k, A is linear from A(a) to A(b), so
+        ∫A = (A(a) + A(b))(b − a)/2 and ∫1/A = (b − a) ln(A(b)/A(a)) / (A(b) − A(a)), or
+        (b − a)/A(a) when A(a) ≈ A(b) (relative 1e-9).
+        """
+        edges = np.asarray(edges, float)
+        inner = self.z[(self.z > edges[0]) & (self.z < edges[-1])]
+        cuts = np.union1d(edges, inner)
+        a, b = cuts[:-1], cuts[1:]
+        k = np.minimum(np.searchsorted(self.z, 0.5 * (a + b), side="right") - 1,
+                       len(self.area_lo) - 1)
+        slope = (self.area_hi[k] - self.area_lo[k]) / (self.z[k + 1] - self.z[k])
+        fa = self.area_lo[k] + slope * (a - self.z[k])
+        fb = self.area_lo[k] + slope * (b - self.z[k])
+        flat = np.abs(fa - fb) <= 1e-9 * np.maximum(np.abs(fa), np.abs(fb))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tapered = (b - a) * np.log(fb / fa) / (fb - fa)
+        inverse = np.where(flat, (b - a) / fa, tapered)
+        first = np.searchsorted(cuts, edges[:-1])  # the first cut of each element
+        return (np.add.reduceat(0.5 * (fa + fb) * (b - a), first),
+                np.add.reduceat(inverse, first))
+
+    def element_means(
+        self, edges: ArrayLike
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(arithmetic, harmonic) mean areas [m^2] of each element between ``edges`` (ascending).
+
+        The vectorised :meth:`mean_area` and :meth:`harmonic_mean_area`.
+        """
+        edges = np.asarray(edges, float)
+        total, inverse = self.element_integrals(edges)
+        lengths = np.diff(edges)
+        return total / lengths, lengths / inverse
 
     def mean_area(self, z0: float, z1: float) -> float:
         """Arithmetic mean of A over [z0, z1] [m^2]: the element area that keeps its mass."""

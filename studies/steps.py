@@ -72,10 +72,14 @@ def code_version(*modules: str) -> str:
     return digest.hexdigest()[:16]
 
 
-def step_key(name: str, inputs: Mapping[str, Any], code: Sequence[str]) -> str:
-    """The cache key of step ``name`` with ``inputs`` run by the modules ``code``."""
+def step_key(name: str, inputs: Mapping[str, Any], code: Sequence[str], *,
+             version: str | None = None) -> str:
+    """The cache key of step ``name`` with ``inputs`` run by the modules ``code``.
+
+    ``version``: ``code_version(*code)`` if the caller already has it (many keys, one code).
+    """
     blob = json.dumps({"step": name, "inputs": to_jsonable(inputs),
-                       "code": code_version(*code)}, sort_keys=True, allow_nan=True)
+                       "code": version or code_version(*code)}, sort_keys=True, allow_nan=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
 
 

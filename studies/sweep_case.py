@@ -30,7 +30,7 @@ import os
 import socket
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -74,10 +74,14 @@ class CaseOptions:
         return out
 
 
-def case_key(params: Mapping[str, Any], kind: str, options: CaseOptions) -> str:
-    """The content hash of a case: its chisel, kind, options and :data:`CODE`."""
+def case_key(params: Mapping[str, Any], kind: str, options: CaseOptions, *,
+             code: str | None = None) -> str:
+    """The content hash of a case: its chisel, kind, options and the source of :data:`CODE`.
+
+    ``code`` is ``code_version(*CODE)`` if the caller has it (a sweep hashes it once).
+    """
     inputs = {"params": dict(params), "kind": kind, "options": options.key_inputs()}
-    return step_key("sweep-case", inputs, CODE)
+    return step_key("sweep-case", inputs, CODE, version=code)
 
 
 _VECTORS = ("f15_hz", "f1d_hz", "xi_15", "xi_1d", "f3d_hz", "f3d_error_hz", "gap15_rel",
@@ -94,6 +98,7 @@ class CaseResult:
     status: str  #: ``"ok"`` or ``"failed"``
     error: str = ""  #: the failure, one line
     seconds: float = 0.0  #: wall time of the case [s]
+    cpu_seconds: float = 0.0  #: CPU time of the thread that ran it [s] (wall − CPU: waiting)
     worker: str = ""  #: host:pid that ran it
     mass_kg: float = math.nan  #: ρ ∫A dz of the solid [kg]
     f15_hz: tuple[float, ...] = ()  #: paper's 15-element rod, (n_axial,)
@@ -112,8 +117,9 @@ class CaseResult:
     info: Mapping[str, Any] = field(default_factory=dict)  #: 3D timings
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON data (the cache entry); NaN becomes null."""
-        return asdict(self) | {"values": dict(self.values), "info": dict(self.info)}
+        """Plain data (the cache entry; NaN becomes null in its JSON)."""
+        out = {f.name: getattr(self, f.name) for f in fields(self)}
+        return out | {"values": dict(self.values), "info": dict(self.info)}
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> CaseResult:
@@ -129,6 +135,7 @@ class CaseResult:
         """One flat table row: scalars, the swept values, each vector as columns ``name_k``."""
         row: dict[str, Any] = {"index": self.index, "key": self.key, "status": self.status,
                                "error": self.error, "seconds": self.seconds,
+                               "cpu_seconds": self.cpu_seconds,
                                "worker": self.worker, "mass_kg": self.mass_kg,
                                "dofs_3d": self.dofs_3d}
         row |= {name: value for name, value in self.values.items()}
@@ -219,15 +226,18 @@ def compute_case(p: ChiselParams, kind: str, options: CaseOptions) -> dict[str, 
 
 def run_case(case: Mapping[str, Any], options: CaseOptions) -> CaseResult:
     """Run one case given as data ``{index, key, values, params, kind}``; never raises."""
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.thread_time()
     common = {"key": case["key"], "index": case["index"], "values": case["values"],
               "worker": f"{socket.gethostname()}:{os.getpid()}"}
     try:
         numbers = compute_case(ChiselParams(**case["params"]), case["kind"], options)
+        status, error = "ok", ""
     except Exception as err:  # any failure of this case is its result; the sweep goes on
-        return CaseResult(**common, status="failed", error=f"{type(err).__name__}: {err}"
-                          .replace("\n", " "), seconds=time.perf_counter() - start)
-    return CaseResult(**common, status="ok", seconds=time.perf_counter() - start, **numbers)
+        numbers, status = {}, "failed"
+        error = f"{type(err).__name__}: {err}".replace("\n", " ")
+    return CaseResult(**common, status=status, error=error,
+                      seconds=time.perf_counter() - start,
+                      cpu_seconds=time.thread_time() - cpu, **numbers)
 
 
 def run_chunk(cases: Sequence[Mapping[str, Any]], options: CaseOptions) -> list[dict[str, Any]]:

@@ -30,7 +30,8 @@ from typing import Any
 
 from chisel.geometry import ChiselParams, variant_profile
 from chisel.geometry.solids import DEFAULT_KIND
-from chisel.studies.sweep_case import CaseOptions, CaseResult, case_key, run_chunk
+from chisel.studies.steps import code_version
+from chisel.studies.sweep_case import CODE, CaseOptions, CaseResult, case_key, run_chunk
 from chisel.studies.sweep_design import base_dict, design_cases
 from chisel.studies.sweep_spec import SweepSpec
 from chisel.studies.sweep_store import CaseStore, write_table
@@ -46,6 +47,9 @@ THREAD_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THRE
 DOF_BASE = 10_000
 DOF_PER_CELL = 50.0
 MAX_CHUNK = 200  #: most 1D-only cases in one task
+#: The table is rewritten no sooner than this many times its last write time after it, so
+#: rewriting a growing table costs at most ~1/_FLUSH_RATIO of the sweep's wall time.
+_FLUSH_RATIO = 20.0
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -95,13 +99,13 @@ def case_options(spec: SweepSpec, run: RunOptions, index: int) -> CaseOptions:
 
 def case_payloads(spec: SweepSpec, base: ChiselParams) -> list[dict[str, Any]]:
     """Every case as data ``{index, key, values, params, kind}`` (no validation of the chisel)."""
-    out = []
+    out, code = [], code_version(*CODE)
     for case in design_cases(spec):
         params = base_dict(base) | {k: v for k, v in case.values.items() if k != "kind"}
         kind = str(case.values.get("kind", DEFAULT_KIND))
         options = case_options(spec, RunOptions(), case.index)
         out.append({"index": case.index, "values": dict(case.values), "params": params,
-                    "kind": kind, "key": case_key(params, kind, options)})
+                    "kind": kind, "key": case_key(params, kind, options, code=code)})
     return out
 
 
@@ -248,7 +252,7 @@ def _collect(tasks: list[list[dict]], spec: SweepSpec, run: RunOptions, client: 
              store: CaseStore, results: dict[int, CaseResult], progress: _Progress) -> int:
     """Run ``tasks``, storing each result and updating ``results``; return the cases lost."""
     remaining = {id(t): len(t) for t in tasks}
-    last_flush, lost = time.perf_counter(), 0
+    last_flush, lost, write_s = time.perf_counter(), 0, 0.0
     for task, outcome in _execute(tasks, spec, run, client):
         remaining.pop(id(task))
         if isinstance(outcome, BaseException):
@@ -256,14 +260,15 @@ def _collect(tasks: list[list[dict]], spec: SweepSpec, run: RunOptions, client: 
             lost += len(finished)
         else:
             finished = [CaseResult.from_dict(d) for d in outcome]
-            for r in finished:
-                store.store(r)
+            store.store(finished)
         results.update({r.index: r for r in finished})
         progress.update(finished, list(remaining.values()))
-        if time.perf_counter() - last_flush > run.flush_s:
+        if time.perf_counter() - last_flush > max(run.flush_s, _FLUSH_RATIO * write_s):
+            started = time.perf_counter()
             write_table(results.values(), store.root.parent / "cases.parquet",
                         n_axial=spec.n_axial)
             last_flush = time.perf_counter()
+            write_s = last_flush - started
     return lost
 
 
@@ -271,7 +276,7 @@ def run_sweep(spec: SweepSpec, base: ChiselParams, *, out: str | Path,
               run: RunOptions = RunOptions()) -> SweepRun:
     """Run every case of ``spec`` around ``base`` not already in ``OUT/cases``.
 
-    Writes ``OUT/cases/<key>.json`` per finished case and ``OUT/cases.parquet``; returns the
+    Writes ``OUT/cases/<hash>.json`` per finished task and ``OUT/cases.parquet``; returns the
     results of every case (computed, loaded or lost) by design index.
     """
     out = Path(out)

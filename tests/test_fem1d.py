@@ -95,3 +95,55 @@ def test_converged_rod_follows_the_chisel_and_is_converged(chisel, ram_length_mm
     f = rod_modes(rod, 4).frequencies_hz
     halved = rod_modes(converged_rod(p, element_length=FINE_ELEMENT_LENGTH / 2), 4).frequencies_hz
     assert np.all(np.abs(halved / f - 1) < tol.CONVERGED_ROD_REL)
+
+
+def _discrete_uniform_w2(n: int, k: int, length: float = 0.25) -> float:
+    """ω²_k of n equal linear elements, consistent mass, fixed–free: the FE rod's own spectrum.
+
+    u_j = cos(jθ) from the free end satisfies the interior and free-end equations with
+    ω² = 6c²(1 − cos θ)/(h²(2 + cos θ)); the clamp u_n = 0 gives θ = (2k − 1)π/(2n).
+    """
+    h, theta = length / n, (2 * k - 1) * math.pi / (2 * n)
+    one_minus_cos = 2 * math.sin(theta / 2) ** 2  # no cancellation at small θ
+    return 6 * C**2 * one_minus_cos / (h**2 * (2 + math.cos(theta)))
+
+
+def test_banded_modes_are_the_discrete_rod_exactly():
+    rod = _uniform(240)
+    modes = rod_modes(rod, 4)  # 4 of 240 DOFs: the tridiagonal path
+    exact = [_discrete_uniform_w2(240, k) for k in (1, 2, 3, 4)]
+    assert modes.eigenvalues == pytest.approx(exact, rel=tol.BANDED_EXACT_REL)
+    M, K = rod.matrices()
+    phi = modes.shapes
+    assert phi.T @ M @ phi == pytest.approx(np.eye(4), abs=tol.ORTHO_ABS)
+    assert np.all(phi[0] > 0)
+
+
+def test_banded_and_dense_paths_agree_on_the_converged_rod(chisel):
+    import scipy.linalg
+    from chisel.fem1d.modal import tridiagonal_modes
+
+    rod = converged_rod(chisel)
+    banded = tridiagonal_modes(rod, 6)
+    assert banded is not None, "the Sturm check refused the banded modes"
+    M, K = rod.matrices()
+    w2, phi = scipy.linalg.eigh(K, M, subset_by_index=[0, 5])
+    assert banded[0] == pytest.approx(w2, rel=tol.BANDED_VS_DENSE_REL)
+    signs = np.sign(phi[0] * banded[1][0])
+    assert banded[1] == pytest.approx(phi * signs, abs=1e3 * tol.BANDED_VS_DENSE_REL)
+
+
+def test_element_means_are_exact_on_a_taper_and_a_step():
+    from chisel.geometry import AreaProfile
+
+    # A = 1 + z on [0, 1], then a step down to 0.5 constant on [1, 2]
+    p = AreaProfile(np.array([0.0, 1.0, 2.0]), np.array([1.0, 0.5]), np.array([2.0, 0.5]))
+    edges = np.array([0.0, 0.3, 0.8, 1.4, 2.0])
+    mean, harmonic = p.element_means(edges)
+    assert mean[:2] == pytest.approx([1.15, 1.55], rel=1e-14)  # 1 + (a + b)/2
+    assert harmonic[:2] == pytest.approx([0.3 / math.log(1.3), 0.5 / math.log(1.8 / 1.3)],
+                                         rel=1e-14)
+    across = 0.2 * 1.9 + 0.4 * 0.5  # [0.8, 1.4]: ∫A over the taper's end and the step
+    assert mean[2] == pytest.approx(across / 0.6, rel=1e-14)
+    assert harmonic[2] == pytest.approx(0.6 / (math.log(2 / 1.8) + 0.4 / 0.5), rel=1e-14)
+    assert mean[3] == harmonic[3] == pytest.approx(0.5, rel=1e-14)

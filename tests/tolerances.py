@@ -271,3 +271,11 @@ UNIT_REL = 1e-12
 #: differences (measured); 1e-9 is far below any change a flipped byte makes to a result.
 RECOMPUTED_REL = 1e-9
 RECOMPUTED_ABS = 1e-12  #: the same, for values that are zero (errors of the finest level)
+# --- fast 1D rod ---
+
+#: The banded (tridiagonal, Rayleigh-quotient) eigenvalues of a 240-element uniform rod against
+#: the closed form of its discrete spectrum: 6e-16 measured; 1e-13 leaves rounding room only.
+BANDED_EXACT_REL = 1e-13
+#: Dense ``eigh`` of the ~230-DOF converged rod is off by up to 2e-11 in ω² (measured against a
+#: 50-digit Sturm bisection, where the banded path is within 6e-16); the two paths agree to it.
+BANDED_VS_DENSE_REL = 1e-10
