@@ -113,7 +113,7 @@ def test_banded_modes_are_the_discrete_rod_exactly():
     modes = rod_modes(rod, 4)  # 4 of 240 DOFs: the tridiagonal path
     exact = [_discrete_uniform_w2(240, k) for k in (1, 2, 3, 4)]
     assert modes.eigenvalues == pytest.approx(exact, rel=tol.BANDED_EXACT_REL)
-    M, K = rod.matrices()
+    M, _ = rod.matrices()
     phi = modes.shapes
     assert phi.T @ M @ phi == pytest.approx(np.eye(4), abs=tol.ORTHO_ABS)
     assert np.all(phi[0] > 0)

@@ -1,4 +1,8 @@
-"""Sweeps on Dask: same numbers as serially, killed workers, interrupted runs, failed cases."""
+"""Sweeps on Dask: same numbers as serially, killed workers, interrupted runs, failed cases.
+
+Cheap by design: one LocalCluster for the module, 1D for almost every case, and one 3D case of
+the nominal solid on a coarse mesh (h = 8 mm, about 10k P2 DOFs), meshed once for every run.
+"""
 
 from __future__ import annotations
 
@@ -15,40 +19,53 @@ from pathlib import Path
 import pytest
 from chisel.geometry import ChiselParams
 from chisel.studies.cli import main
+from chisel.studies.sweep_case import CaseResult
 from chisel.studies.sweep_run import THREAD_ENV, RunOptions, run_sweep
 from chisel.studies.sweep_spec import parse_spec
-from chisel.studies.sweep_store import read_table
+from chisel.studies.sweep_store import CaseStore, read_table
 
 from tests.tolerances import SWEEP_1D_REL, SWEEP_3D_REL
 
-SMALL = {"sweep": {"design": "grid", "models": ["1d", "3d"], "h_mm": 6.0, "cases_3d": 2,
-                   "parameters": {"ram_length_mm": [130.0, 145.0, 160.0],
-                                  "tip_length_mm": [25.0, 35.0]}}}
 SMALL_TOML = """[sweep]
 design = "grid"
 models = ["1d", "3d"]
-h_mm = 6.0
-cases_3d = 2
+h_mm = 8.0
+cases_3d = 1
 [sweep.parameters]
 ram_length_mm = [130.0, 145.0, 160.0]
 tip_length_mm = [25.0, 35.0]
+kind = ["nominal"]
 """
+SMALL = {"sweep": {"design": "grid", "models": ["1d", "3d"], "h_mm": 8.0, "cases_3d": 1,
+                   "parameters": {"ram_length_mm": [130.0, 145.0, 160.0],
+                                  "tip_length_mm": [25.0, 35.0], "kind": ["nominal"]}}}
 ONE_D = ("f15_hz", "f1d_hz", "xi_15", "xi_1d")
 THREE_D = ("f3d_hz", "f3d_error_hz", "gap15_rel", "gap1d_rel", "xi_3d", "neighbour_hz")
+INTERRUPTED = 1000  #: cases of the interrupted sweep: ~5 s of 1D work, so Ctrl-C lands mid-run
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def meshes(tmp_path_factory) -> str:
     """One mesh cache for every sweep here, so serial and Dask runs solve the same meshes."""
     return str(tmp_path_factory.mktemp("sweep-meshes"))
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def serial(tmp_path_factory, meshes):
-    """The small sweep (6 cases, the first two with 3D at h = 6 mm) run in this process."""
+    """The small sweep (6 cases, the first with 3D at h = 8 mm) run in this process."""
     out = tmp_path_factory.mktemp("sweep-serial")
     return run_sweep(parse_spec(SMALL), ChiselParams(), out=out,
                      run=RunOptions(workers=0, cache_dir=meshes))
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    """A LocalCluster of 2 worker processes (one thread each) and a client on it, per module."""
+    from distributed import Client, LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=None, env=THREAD_ENV) as c, Client(c) as client:
+        yield client
 
 
 def assert_same(a, b) -> None:
@@ -66,12 +83,20 @@ def assert_same(a, b) -> None:
         assert math.isclose(x.mass_kg, y.mass_kg, rel_tol=SWEEP_1D_REL)
 
 
+def _wait_for_cases(root: Path, n: int, timeout: float = 300.0) -> None:
+    """Wait until the store under ``root`` holds at least ``n`` finished cases."""
+    start = time.monotonic()
+    while len(CaseStore(root).keys()) < n:
+        assert time.monotonic() - start < timeout, "sweep made no progress"
+        time.sleep(0.02)
+
+
 @pytest.mark.slow
-def test_local_cluster_gives_the_serial_numbers(serial, meshes, tmp_path):
+def test_local_cluster_gives_the_serial_numbers(serial, cluster, meshes, tmp_path):
     assert serial.computed == 6 and serial.failed == 0
-    assert [bool(r.f3d_hz) for r in serial.results] == [True, True, False, False, False, False]
+    assert [bool(r.f3d_hz) for r in serial.results] == [True] + [False] * 5
     par = run_sweep(parse_spec(SMALL), ChiselParams(), out=tmp_path,
-                    run=RunOptions(workers=2, cache_dir=meshes))
+                    run=RunOptions(scheduler=cluster.scheduler.address, cache_dir=meshes))
     assert_same(serial.results, par.results)
     assert par.workers == 2
     workers = {r.worker for r in par.results}
@@ -82,65 +107,36 @@ def test_local_cluster_gives_the_serial_numbers(serial, meshes, tmp_path):
 
 @pytest.mark.slow
 def test_three_d_error_bar_holds_a_finer_independent_solve(serial, meshes):
-    """The 3D estimate |f_P2 − f_P1| at h = 6 mm contains P2 on an independent 4 mm mesh."""
+    """The 3D estimate |f_P2 − f_P1| at h = 8 mm contains P2 on an independent 6 mm mesh."""
     from chisel.fem3d import Material, find_axial_modes
     from chisel.geometry.mesh import mesh_solid
 
     case = serial.results[0]
-    p = ChiselParams().with_values(**case.values)
-    fine = find_axial_modes(mesh_solid(p, h_mm=4.0, cache_dir=meshes),
+    p = ChiselParams().with_values(**{k: v for k, v in case.values.items() if k != "kind"})
+    fine = find_axial_modes(mesh_solid(p, h_mm=6.0, kind="nominal", cache_dir=meshes),
                             Material.from_params(p), n_axial=4).axial_frequencies_hz
     for f, err, ref in zip(case.f3d_hz, case.f3d_error_hz, fine, strict=True):
         assert abs(f - ref) <= err, (f, err, ref)
 
 
-@pytest.fixture
-def cluster():
-    """A LocalCluster of 2 worker processes (one thread each) and a client on it."""
-    from distributed import Client, LocalCluster
-
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=None, env=THREAD_ENV) as c, Client(c) as client:
-        yield client
-
-
-def _wait_for_cases(root: Path, n: int, timeout: float = 300.0) -> None:
-    start = time.monotonic()
-    while len(list(root.glob("*.json"))) < n:
-        assert time.monotonic() - start < timeout, "sweep made no progress"
-        time.sleep(0.05)
-
-
-ONE_D_GRID = {"sweep": {"design": "grid", "parameters": {
-    "ram_length_mm": [120.0 + 2.0 * i for i in range(20)],
-    "tip_length_mm": [22.0 + 1.5 * i for i in range(12)]}}}
-
-
 @pytest.mark.slow
-def test_a_killed_worker_loses_no_case(cluster, tmp_path):
-    spec = parse_spec(ONE_D_GRID)
-    box = {}
-    runner = threading.Thread(target=lambda: box.update(run=run_sweep(
-        spec, ChiselParams(), out=tmp_path, run=RunOptions(
-            scheduler=cluster.scheduler.address, chunk_size=10))))
-    runner.start()
-    _wait_for_cases(tmp_path / "cases", 10)
-    busy = {w: keys for w, keys in cluster.processing().items() if keys}
-    assert busy, "no worker was running a task"
-    victim = next(iter(busy))
-    pid = cluster.run(os.getpid, workers=[victim])[victim]
-    os.kill(pid, signal.SIGKILL)
-    runner.join(timeout=600)
-    run = box["run"]
-    assert run.lost == 0 and run.failed == 0 and len(run.results) == 240
-    rows = read_table(run.table)
-    assert sorted(r["index"] for r in rows) == list(range(240))
+def test_gaps_are_analysed_only_when_every_case_ran_3d(serial):
+    from chisel.studies.sweep_analysis import outputs
+
+    spec = parse_spec(SMALL)
+    assert {n for n, _ in outputs(spec, serial.results)} == {"f15_hz", "f1d_hz"}
+    assert {"f3d_hz", "gap15_rel", "gap1d_rel"} <= {n for n, _ in outputs(spec,
+                                                                         serial.results[:1])}
+    first = serial.results[0]
+    assert first.gap15_rel[3] == pytest.approx(first.f15_hz[3] / first.f3d_hz[3] - 1, rel=1e-12)
 
 
 def test_an_interrupted_sweep_resumes_from_its_cache(tmp_path):
+    ranges = {"ram_length_mm": {"min": 120.0, "max": 160.0},
+              "tip_length_mm": {"min": 20.0, "max": 40.0}}
     spec = tmp_path / "s.toml"
-    spec.write_text('[sweep]\ndesign = "lhs"\nsamples = 300\nseed = 2\n[sweep.parameters]\n'
-                    'ram_length_mm = { min = 120.0, max = 160.0 }\n'
+    spec.write_text(f'[sweep]\ndesign = "lhs"\nsamples = {INTERRUPTED}\nseed = 2\n'
+                    '[sweep.parameters]\nram_length_mm = { min = 120.0, max = 160.0 }\n'
                     'tip_length_mm = { min = 20.0, max = 40.0 }\n')
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, "-m", "chisel", "sweep", str(spec), "--out",
@@ -151,19 +147,18 @@ def test_an_interrupted_sweep_resumes_from_its_cache(tmp_path):
         proc.wait(timeout=60)
     finally:
         proc.kill()
-    done = {p.stem for p in (out / "cases").glob("*.json")}
-    assert 10 <= len(done) < 300, len(done)
+    done = CaseStore(out / "cases").keys()
+    assert 10 <= len(done) < INTERRUPTED, len(done)
     partial = read_table(out / "cases.parquet")  # the table of the interrupted run is whole
     assert {r["key"] for r in partial} <= done
-    run = run_sweep(parse_spec({"sweep": {"design": "lhs", "samples": 300, "seed": 2,
-                                          "parameters": {
-                                              "ram_length_mm": {"min": 120.0, "max": 160.0},
-                                              "tip_length_mm": {"min": 20.0, "max": 40.0}}}}),
+    run = run_sweep(parse_spec({"sweep": {"design": "lhs", "samples": INTERRUPTED, "seed": 2,
+                                          "parameters": ranges}}),
                     ChiselParams(), out=out, run=RunOptions(workers=0))
-    assert run.loaded == len(done) and run.computed == 300 - len(done) and run.failed == 0
+    assert run.loaded == len(done) and run.computed == INTERRUPTED - len(done)
+    assert run.failed == 0
     rows = read_table(run.table)
-    assert sorted(r["index"] for r in rows) == list(range(300))
-    assert len({r["key"] for r in rows}) == 300
+    assert sorted(r["index"] for r in rows) == list(range(INTERRUPTED))
+    assert len({r["key"] for r in rows}) == INTERRUPTED
 
 
 def test_a_failing_case_is_recorded_and_the_others_run(tmp_path):
@@ -185,7 +180,7 @@ def test_a_three_d_case_too_big_for_the_workers_is_refused(tmp_path):
     with pytest.raises(ValueError, match=r"worker's memory limit is 0\.30 GB"):
         run_sweep(spec, ChiselParams(), out=tmp_path,
                   run=RunOptions(workers=1, memory_limit_gb=0.3))
-    assert not list(tmp_path.glob("cases/*.json"))  # refused before any case ran
+    assert not CaseStore(tmp_path / "cases").keys()  # refused before any case ran
 
 
 def _free_port() -> int:
@@ -197,14 +192,13 @@ def _free_port() -> int:
 @pytest.mark.slow
 def test_a_hand_started_cluster_gives_the_serial_numbers(serial, meshes, tmp_path):
     """``dask scheduler`` + ``dask worker`` on loopback, driven by ``chisel sweep --scheduler``."""
-    dask = str(Path(sys.executable).parent / "dask")
+    dask = [sys.executable, "-m", "dask"]  # the `dask` command of this interpreter
     port = _free_port()
     address = f"tcp://127.0.0.1:{port}"
-    procs = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", str(port),
+    procs = [subprocess.Popen([*dask, "scheduler", "--host", "127.0.0.1", "--port", str(port),
                                "--no-dashboard"], stderr=subprocess.DEVNULL)]
     try:
-        time.sleep(2.0)
-        procs.append(subprocess.Popen([dask, "worker", address, "--nworkers", "2", "--nthreads",
+        procs.append(subprocess.Popen([*dask, "worker", address, "--nworkers", "2", "--nthreads",
                                        "1", "--no-dashboard"], stderr=subprocess.DEVNULL))
         spec = tmp_path / "s.toml"
         spec.write_text(SMALL_TOML)
@@ -215,22 +209,35 @@ def test_a_hand_started_cluster_gives_the_serial_numbers(serial, meshes, tmp_pat
         for p in procs[::-1]:
             p.terminate()
             p.wait(timeout=30)
-    from chisel.studies.sweep_case import CaseResult
-    from chisel.studies.sweep_store import CaseStore
-
     store = CaseStore(out / "cases")
-    assert_same(serial.results, [store.load(r.key) or CaseResult(key="", index=-1, values={},
-                                                                 status="missing")
-                                 for r in serial.results])
+    missing = CaseResult(key="", index=-1, values={}, status="missing")
+    loaded = [store.load(r.key) or missing for r in serial.results]
+    assert_same(serial.results, loaded)
+    assert all(r.worker and not r.worker.endswith(f":{os.getpid()}") for r in loaded)
+
+
+ONE_D_GRID = {"sweep": {"design": "grid", "parameters": {
+    "ram_length_mm": [120.0 + 1.0 * i for i in range(40)],
+    "tip_length_mm": [22.0 + 0.3 * i for i in range(50)]}}}
 
 
 @pytest.mark.slow
-def test_gaps_are_analysed_only_when_every_case_ran_3d(serial):
-    from chisel.studies.sweep_analysis import outputs
-
-    spec = parse_spec(SMALL)
-    assert {n for n, _ in outputs(spec, serial.results)} == {"f15_hz", "f1d_hz"}
-    assert {"f3d_hz", "gap15_rel", "gap1d_rel"} <= {n for n, _ in outputs(spec,
-                                                                         serial.results[:2])}
-    first = serial.results[0]
-    assert first.gap15_rel[3] == pytest.approx(first.f15_hz[3] / first.f3d_hz[3] - 1, rel=1e-12)
+def test_a_killed_worker_loses_no_case(cluster, tmp_path):
+    """Last in the module: the nanny restarts the killed worker; the cluster is not reused."""
+    spec = parse_spec(ONE_D_GRID)
+    box = {}
+    runner = threading.Thread(target=lambda: box.update(run=run_sweep(
+        spec, ChiselParams(), out=tmp_path, run=RunOptions(
+            scheduler=cluster.scheduler.address, chunk_size=20))))
+    runner.start()
+    _wait_for_cases(tmp_path / "cases", 20)
+    busy = {w: keys for w, keys in cluster.processing().items() if keys}
+    assert busy, "no worker was running a task"
+    victim = next(iter(busy))
+    pid = cluster.run(os.getpid, workers=[victim])[victim]
+    os.kill(pid, signal.SIGKILL)
+    runner.join(timeout=600)
+    run = box["run"]
+    assert run.lost == 0 and run.failed == 0 and len(run.results) == 2000
+    rows = read_table(run.table)
+    assert sorted(r["index"] for r in rows) == list(range(2000))
