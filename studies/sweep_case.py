@@ -98,7 +98,7 @@ class CaseResult:
     status: str  #: ``"ok"`` or ``"failed"``
     error: str = ""  #: the failure, one line
     seconds: float = 0.0  #: wall time of the case [s]
-    cpu_seconds: float = 0.0  #: CPU time of the thread that ran it [s] (wall − CPU: waiting)
+    cpu_seconds: float = 0.0  #: CPU time of its process meanwhile [s] (wall − CPU: waiting)
     worker: str = ""  #: host:pid that ran it
     mass_kg: float = math.nan  #: ρ ∫A dz of the solid [kg]
     f15_hz: tuple[float, ...] = ()  #: paper's 15-element rod, (n_axial,)
@@ -226,7 +226,7 @@ def compute_case(p: ChiselParams, kind: str, options: CaseOptions) -> dict[str, 
 
 def run_case(case: Mapping[str, Any], options: CaseOptions) -> CaseResult:
     """Run one case given as data ``{index, key, values, params, kind}``; never raises."""
-    start, cpu = time.perf_counter(), time.thread_time()
+    start, cpu = time.perf_counter(), time.process_time()
     common = {"key": case["key"], "index": case["index"], "values": case["values"],
               "worker": f"{socket.gethostname()}:{os.getpid()}"}
     try:
@@ -237,7 +237,7 @@ def run_case(case: Mapping[str, Any], options: CaseOptions) -> CaseResult:
         error = f"{type(err).__name__}: {err}".replace("\n", " ")
     return CaseResult(**common, status=status, error=error,
                       seconds=time.perf_counter() - start,
-                      cpu_seconds=time.thread_time() - cpu, **numbers)
+                      cpu_seconds=time.process_time() - cpu, **numbers)
 
 
 def run_chunk(cases: Sequence[Mapping[str, Any]], options: CaseOptions) -> list[dict[str, Any]]:
