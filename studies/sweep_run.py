@@ -196,7 +196,8 @@ def _execute(tasks: list[list[dict]], spec: SweepSpec, run: RunOptions,
     from distributed import as_completed
 
     futures = {client.submit(run_chunk, task, case_options(spec, run, task[0]["index"]),
-                             key=f"chisel-sweep-{task[0]['key']}-{len(task)}"): task
+                             key=f"chisel-sweep-{task[0]['key']}-{task[0]['index']}-{len(task)}"
+                             ): task  # the index too: equal cases (same key) are two tasks
                for task in tasks}
     for future in as_completed(futures):
         try:

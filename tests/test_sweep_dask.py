@@ -216,6 +216,17 @@ def test_a_hand_started_cluster_gives_the_serial_numbers(serial, meshes, tmp_pat
     assert all(r.worker and not r.worker.endswith(f":{os.getpid()}") for r in loaded)
 
 
+def test_equal_cases_on_a_cluster_each_get_their_row(cluster, tmp_path):
+    """Two cases with the same key (a Sobol column of one level repeats its base points)."""
+    spec = parse_spec({"sweep": {"design": "grid", "parameters": {
+        "ram_length_mm": [130.0, 130.0, 150.0]}}})
+    run = run_sweep(spec, ChiselParams(), out=tmp_path,
+                    run=RunOptions(scheduler=cluster.scheduler.address, chunk_size=1))
+    assert [r.index for r in run.results] == [0, 1, 2] and run.failed == 0
+    assert run.results[0].key == run.results[1].key
+    assert run.results[0].f1d_hz == run.results[1].f1d_hz
+
+
 ONE_D_GRID = {"sweep": {"design": "grid", "parameters": {
     "ram_length_mm": [120.0 + 1.0 * i for i in range(40)],
     "tip_length_mm": [22.0 + 0.3 * i for i in range(50)]}}}
