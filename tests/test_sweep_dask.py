@@ -41,7 +41,7 @@ SMALL = {"sweep": {"design": "grid", "models": ["1d", "3d"], "h_mm": 8.0, "cases
                                   "tip_length_mm": [25.0, 35.0], "kind": ["nominal"]}}}
 ONE_D = ("f15_hz", "f1d_hz", "xi_15", "xi_1d")
 THREE_D = ("f3d_hz", "f3d_error_hz", "gap15_rel", "gap1d_rel", "xi_3d", "neighbour_hz")
-INTERRUPTED = 1000  #: cases of the interrupted sweep: ~5 s of 1D work, so Ctrl-C lands mid-run
+INTERRUPTED = 600  #: cases of the interrupted sweep: ~2–3 s of 1D work, so Ctrl-C lands mid-run
 
 
 @pytest.fixture(scope="module")
