@@ -59,9 +59,13 @@ def rod_modes(rod: Rod, n_modes: int | None = None) -> RodModes:
     return RodModes(eigenvalues=w2, shapes=phi)
 
 
-def _element_quotient(rod: Rod, phi: NDArray[np.float64]) -> tuple[float, float]:
-    """(φᵀKφ, φᵀMφ) summed element by element, the clamp's zero appended (no cancellation)."""
-    me, ke = rod.element_coefficients()
+def _element_quotient(coefficients: tuple[NDArray[np.float64], NDArray[np.float64]],
+                      phi: NDArray[np.float64]) -> tuple[float, float]:
+    """(φᵀKφ, φᵀMφ) summed element by element, the clamp's zero appended (no cancellation).
+
+    ``coefficients``: :meth:`Rod.element_coefficients` (m_e, k_e).
+    """
+    me, ke = coefficients
     u = np.concatenate([phi, [0.0]])
     a, b = u[:-1], u[1:]
     return float(ke @ (b - a) ** 2), float(me @ (2.0 * (a * a + a * b + b * b)))
@@ -71,10 +75,11 @@ def _rayleigh_iteration(rod: Rod, bands: tuple[NDArray[np.float64], ...], sigma:
                         phi: NDArray[np.float64]) -> tuple[float, NDArray[np.float64]]:
     """Rayleigh-quotient iteration from (σ, φ): solve (K − σM) y = Mφ, σ ← yᵀKy / yᵀMy."""
     m_main, m_off, k_main, k_off = bands
+    coefficients = rod.element_coefficients()
+    ab = np.zeros((3, len(m_main)))  # (K − σM) in solve_banded's layout
     for _ in range(_MAX_RQI):
-        ab = np.zeros((3, len(m_main)))
-        ab[0, 1:], ab[1], ab[2, :-1] = k_off - sigma * m_off, k_main - sigma * m_main, \
-            k_off - sigma * m_off
+        off = k_off - sigma * m_off
+        ab[0, 1:], ab[1], ab[2, :-1] = off, k_main - sigma * m_main, off
         rhs = m_main * phi
         rhs[:-1] += m_off * phi[1:]
         rhs[1:] += m_off * phi[:-1]
@@ -82,7 +87,7 @@ def _rayleigh_iteration(rod: Rod, bands: tuple[NDArray[np.float64], ...], sigma:
             y = scipy.linalg.solve_banded((1, 1), ab, rhs, check_finite=False)
         except np.linalg.LinAlgError:  # σ is an eigenvalue to machine precision
             break
-        k, m = _element_quotient(rod, y)
+        k, m = _element_quotient(coefficients, y)
         phi, previous, sigma = y / math.sqrt(m), sigma, k / m
         if abs(sigma - previous) <= 4 * np.finfo(float).eps * sigma:
             break
