@@ -274,3 +274,11 @@ RECOMPUTED_ABS = 1e-12  #: the same, for values that are zero (errors of the fin
 #: S(f)/S̄ of an MA(1) noise (ρ₁ = 0.4) from 20000 residual samples: ρ₁'s sampling error is
 #: 1/√N = 0.007, i.e. 0.014 in S(f)/S̄; 0.05 is 3.5 of those.
 NOISE_COLOUR_ABS = 0.05
+# --- fast 1D rod ---
+
+#: The banded (tridiagonal, Rayleigh-quotient) eigenvalues of a 240-element uniform rod against
+#: the closed form of its discrete spectrum: 6e-16 measured; 1e-13 leaves rounding room only.
+BANDED_EXACT_REL = 1e-13
+#: Dense ``eigh`` of the ~230-DOF converged rod is off by up to 2e-11 in ω² (measured against a
+#: 50-digit Sturm bisection, where the banded path is within 6e-16); the two paths agree to it.
+BANDED_VS_DENSE_REL = 1e-10
