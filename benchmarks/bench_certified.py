@@ -6,16 +6,19 @@
    bar and order, the wall time and the peak resident memory (``VmHWM``).
 2. ``ccx same mesh``: CalculiX C3D10 (2 threads) on the finest level's curved mesh (its own
    mid-edge nodes), for the peak-memory comparison and as a solver check.
-3. ``time to accuracy``: CalculiX C3D10 (2 threads) on uniform gmsh meshes h = 6, 6/√2, ...
+3. ``time to accuracy``: CalculiX C3D10 (2 threads) on uniform (ungraded, curved) gmsh
+   meshes h = 6, 6/√2, ...
    until its four axial frequencies move by ≤ ``--stop`` (0.05 %) between sizes (or the next
    mesh would exceed ``--max-dofs``); its axial modes are the ones our classification finds on
    the same mesh (by index: same mesh, same spectrum to 1e-4). The ratio ours / ccx of the
    wall times is printed beside both.
 
-Every solve runs in a fresh process. The machine is shared (2 cores, ~8 users): run with
-``--repeat 3`` for medians and read the times with that caveat.
+Every solve runs in a fresh process. The machine is shared (2 cores, 5 engineers): the load
+average is printed before and after; run with ``--repeat 3`` for medians and read the times
+with that caveat. The targets are printed beside the figures.
 
-Run: ``.venv/bin/python benchmarks/bench_certified.py [--rtol 2e-4] [--repeat 1]``
+Run: ``.venv/bin/python benchmarks/bench_certified.py [--rtol 5e-4] [--repeat 1]
+[--skip-uniform]``
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import statistics
 import subprocess
 import sys
@@ -71,19 +75,25 @@ def child_ccx_graded(h_mm: float, cache: str, n_modes: int) -> dict:
 
 
 def child_ccx_uniform(h_mm: float, cache: str) -> dict:
-    """Our classification, then CalculiX, on the uniform (straight) gmsh mesh of ``h_mm``."""
+    """Our classification, then CalculiX, on the ungraded curved gmsh mesh of ``h_mm``."""
     from chisel.fem3d.axial import find_axial_modes
     from chisel.fem3d.forms import Material
     from chisel.fem3d.mesh import skfem_mesh
     from chisel.geometry import ChiselParams
-    from chisel.geometry.mesh import mesh_solid
+    from chisel.geometry.graded_mesh import graded_mesh
 
     p = ChiselParams()
-    m = skfem_mesh(mesh_solid(p, h_mm=h_mm, mesher="gmsh", cache_dir=cache))
+    m = skfem_mesh(graded_mesh(p, h_mm=h_mm, grading=None, cache_dir=cache))
     found = find_axial_modes(m, Material.from_params(p))
     run = _ccx(m, len(found.frequencies_hz))
     axial = [run["frequencies_hz"][k] for k in found.axial]
     return run | {"axial_hz": axial, "dofs": found.n_dofs}
+
+
+def _load(when: str) -> str:
+    one, five, _ = os.getloadavg()
+    return (f"machine load {when}: {one:.1f} (1 min), {five:.1f} (5 min) on "
+            f"{os.cpu_count()} cores, shared with 4 other engineers: times are indicative")
 
 
 def _spawn(*args: str) -> dict:
@@ -128,6 +138,11 @@ def report_ours(ours: dict) -> str:
         lines.append(f"axial {k + 1}: {f:.2f} ± {e:.2f} Hz ({100 * e / f:.3f} %), order {q:.2f}")
     lines.append(f"ours: {ours['wall_s']:.1f} s wall, peak {ours['peak_mb']:.0f} MB, "
                  f"{ours['stop_reason']}")
+    worst = 100 * max(e / f for f, e in zip(ours["frequencies_hz"], ours["errors_hz"],
+                                            strict=True))
+    lines.append(f"target: four axial modes <= 0.02 % each in <= 30 s (mesh cached, 2 cores): "
+                 f"worst {worst:.3f} % in {ours['wall_s']:.0f} s"
+                 f" -> {'met' if worst <= 0.02 and ours['wall_s'] <= 30 else 'NOT met'}")
     return "\n".join(lines)
 
 
@@ -137,7 +152,7 @@ def report_same(ours: dict, same: dict) -> str:
             for f in ours["frequencies_hz"]]
     return (f"ccx C3D10 on the finest mesh: {same['wall_s']:.1f} s, peak "
                  f"{same['peak_mb']:.0f} MB; ours/ccx memory "
-                 f"{ours['peak_mb'] / same['peak_mb']:.2f}; axial rel. diff "
+                 f"{ours['peak_mb'] / same['peak_mb']:.2f} (target <= 1); axial rel. diff "
             + " ".join(f"{c / f - 1:+.1e}" for c, f in zip(near, ours["levels"][-1]["axial_hz"],
                                                             strict=True)))
 
@@ -160,7 +175,9 @@ def report_uniform(ours: dict, uniform: list[dict]) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--rtol", type=float, default=2e-4)
+    parser.add_argument("--rtol", type=float, default=5e-4)
+    parser.add_argument("--skip-uniform", action="store_true",
+                        help="skip the CalculiX uniform sequence (the long part)")
     parser.add_argument("--stop", type=float, default=5e-4, help="ccx convergence criterion")
     parser.add_argument("--max-dofs", type=int, default=250_000)
     parser.add_argument("--repeat", type=int, default=1)
@@ -178,12 +195,15 @@ def main() -> None:
     cache = args.cache or tempfile.mkdtemp(prefix="bench_certified_cache_")
     if not args.cache:
         _spawn("ours", str(args.rtol), cache)  # builds the mesh cache
+    print(_load("before"), flush=True)
     ours = _median(args.repeat, "ours", str(args.rtol), cache)
     print(report_ours(ours), flush=True)
     same = _spawn("ccx_graded", str(ours["levels"][-1]["h_mm"]), cache, "60")
     print(report_same(ours, same), flush=True)
-    uniform = ccx_to_accuracy(cache, args.stop, args.max_dofs, args.repeat)
-    print(report_uniform(ours, uniform), flush=True)
+    if not args.skip_uniform:
+        uniform = ccx_to_accuracy(cache, args.stop, args.max_dofs, args.repeat)
+        print(report_uniform(ours, uniform), flush=True)
+    print(_load("after"), flush=True)
 
 
 if __name__ == "__main__":

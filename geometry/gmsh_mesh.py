@@ -8,11 +8,12 @@ freezing at a fixed count. The clamp faces (the end face, and the faces below
 ``clamp_length_mm``) and the impact face are physical groups found by their bounding boxes;
 every other boundary face is ``lateral``.
 
-Optionally (:class:`~chisel.geometry.graded_mesh.Grading`) a size callback grades the mesh
-toward the singular edges, and ``order=2`` makes second-order tets whose mid-edge nodes lie
-on the CAD curves and surfaces (``gmsh.model.mesh.setOrder(2)``). gmsh runs on one thread
-(``General.NumThreads`` = ``Mesh.MaxNumThreads*`` = 1), which makes its output a function of
-its input: reruns give bit-identical nodes (tested).
+Optionally (``sized``) gmsh size fields replace the curvature sizing and
+(:class:`~chisel.geometry.graded_mesh.Grading`) grade the mesh toward the singular edges,
+and ``order=2`` makes second-order tets whose mid-edge nodes lie on the CAD curves and
+surfaces (``gmsh.model.mesh.setOrder(2)``). gmsh runs on one thread (``General.NumThreads``
+= ``Mesh.MaxNumThreads*`` = 1), which makes its output a function of its input: reruns give
+bit-identical nodes (tested).
 
 gmsh is imported inside the functions.
 """
@@ -35,6 +36,10 @@ if TYPE_CHECKING:
 #: which keeps the faceting area loss of the 10 mm shank near 0.5 % at h = 3 mm).
 CURVATURE_ELEMENTS_PER_H = 2.0
 MIN_CIRCLE_ELEMENTS = 16  #: fewest elements on a full circle, whatever h
+#: Graded meshes: no size below this × h (gmsh's ``Mesh.MeshSizeMin``). It bounds the
+#: curvature sizing of the drawing's fillet-thin blade corners (radii down to ~0.02 mm, which
+#: made gmsh take minutes); the grading's own floor stays above it for h >= 2 mm.
+GRADED_FLOOR_PER_H = 0.1
 #: gmsh element types: (tetrahedron, triangle) of order 1 and 2
 _GMSH_TYPES = {1: (4, 2), 2: (11, 9)}
 #: gmsh's local edges of the 10-node tet, in the order of its nodes 4..9
@@ -114,7 +119,7 @@ def _extract(gmsh: Any, groups: dict[str, list[int]], order: int) -> tuple:
 
 
 def _generate(gmsh: Any, step: Path, p: ChiselParams, h_mm: float, grading: Grading | None,
-              order: int, shape: Any, circle: int) -> tuple:
+              order: int, shape: Any, circle: int, sized: bool) -> tuple:
     _configure(gmsh, p, h_mm, circle)
     gmsh.model.occ.importShapes(str(step))
     gmsh.model.occ.synchronize()
@@ -122,9 +127,13 @@ def _generate(gmsh: Any, step: Path, p: ChiselParams, h_mm: float, grading: Grad
     for name, surfaces in groups.items():
         gmsh.model.addPhysicalGroup(2, surfaces, name=name)
     info: dict[str, Any] = {}
-    if grading is not None:
-        size, info = grading.size_function(shape, p, h_mm=h_mm)
-        gmsh.model.mesh.setSizeCallback(lambda dim, tag, x, y, z, lc: min(lc, size(x, y, z)))
+    if sized:
+        from chisel.geometry.graded_mesh import size_fields
+
+        info = size_fields(gmsh, shape, p, h_mm=h_mm, grading=grading)
+        gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
+        gmsh.option.setNumber("Mesh.MeshSizeMin", GRADED_FLOOR_PER_H * h_mm)
+        gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
     gmsh.model.mesh.generate(3)
     if order == 2:
         gmsh.model.mesh.setOrder(2)
@@ -132,13 +141,17 @@ def _generate(gmsh: Any, step: Path, p: ChiselParams, h_mm: float, grading: Grad
 
 
 def gmsh_tets(shape: Any, p: ChiselParams, *, h_mm: float, grading: Grading | None = None,
-              order: int = 1, circle: int | None = None) -> tuple:
+              order: int = 1, circle: int | None = None, sized: bool = False) -> tuple:
     """Mesh ``shape`` through its STEP with gmsh: (points (n, 3), tets, tags, info).
 
     ``tets`` is (m, 4) for ``order`` 1 and (m, 10) (gmsh's node order, mid-edge nodes of
     :data:`GMSH_TET10_EDGES`) for ``order`` 2; ``circle`` overrides the elements per full
-    circle (default :func:`circle_elements`). Tets are re-oriented to positive volume (the
-    corners; mid-edge nodes follow their edge) and unused nodes (CAD vertices) dropped.
+    circle (default :func:`circle_elements`). ``sized``: the size comes from
+    :func:`chisel.geometry.graded_mesh.size_fields` (curved faces by radius, ``grading``'s
+    law if given; no curvature sizing by gmsh, no size extended from the boundary, nothing
+    below :data:`GRADED_FLOOR_PER_H` × h) instead of gmsh's curvature sizing. Tets are
+    re-oriented to positive volume (the corners; mid-edge nodes follow their edge) and
+    unused nodes (CAD vertices) dropped.
     """
     import gmsh
     from chisel.geometry.cad import export_step
@@ -152,7 +165,7 @@ def gmsh_tets(shape: Any, p: ChiselParams, *, h_mm: float, grading: Grading | No
         gmsh.initialize(readConfigFiles=False, interruptible=False)
         try:
             points, tets, tags, info = _generate(gmsh, step, p, h_mm, grading, order, shape,
-                                                 circle)
+                                                 circle, sized)
         finally:
             gmsh.finalize()
     used = np.unique(tets)

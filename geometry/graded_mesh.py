@@ -25,13 +25,15 @@ isoparametric ``MeshTet2``.
 from __future__ import annotations
 
 import logging
+import math
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from chisel.geometry.params import ChiselParams
+from chisel.geometry.solids import DEFAULT_KIND
 from chisel.geometry.tetmesh import TetMesh
 from numpy.typing import NDArray
 
@@ -42,10 +44,26 @@ log = logging.getLogger(__name__)
 #: edges of about h keep the chisel's volume error below 1e-4 at h <= 4 mm (tested).
 CURVED_ELEMENTS_PER_H = 1.0
 CURVED_MIN_CIRCLE = 8
-GRADED_FORMAT = 1  #: bump when the graded/quadratic mesh layout changes (cache key)
+GRADED_FORMAT = 2  #: bump when the graded/quadratic mesh layout changes (cache key)
 #: A mid-edge node farther than this fraction of its edge's length from the chord midpoint
-#: means the node order was misread (CAD curvature moves it by < 5 % at these sizes).
+#: (a 90° arc is at 0.21) is put back on the chord: such edges span a face far more curved
+#: than the mesh (the drawing blade's corners, radii down to ~0.02 mm, a few dozen edges).
 MID_NODE_MAX_OFFSET = 0.25
+#: More straightened edges than this fraction means the node order was misread.
+MAX_STRAIGHTENED_FRACTION = 0.01
+MAX_UNFOLD_ROUNDS = 5  #: straightening rounds for curved tets that fold over
+#: A gmsh curve is a singular edge if its parametric midpoint is this close to one [mm].
+MATCH_TOL_MM = 0.05
+#: Graded meshes size curved faces by radius (:func:`curved_size_mm`): arc θ = h / this [rad/mm]
+ARC_REF_MM = 18.0 / math.pi
+CURVATURE_SAMPLES = 9  #: per parametric direction, where a face's curvature is sampled
+#: A curved face turning by less than this needs no curvature sizing: one quadratic element
+#: spans its arc (a 60° arc's mid-edge node sits 0.14 chord lengths off the chord) [rad].
+ONE_ELEMENT_TURN_RAD = math.radians(62.0)
+MAX_SURFACE_SAMPLING = 120  #: most sample points per direction of a face's Distance field
+#: A face is concave where neighbouring normals converge at more than this curvature [1/mm]
+CONCAVE_MIN_CURVATURE = 1e-3
+AREA_MATCH_REL = 1e-6  #: gmsh's and OCC's areas of the same face agree to this [-]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -53,7 +71,9 @@ class Grading:
     """A power-law size field toward the singular edges (see the module docstring)."""
 
     exponent: float = 0.6  #: μ [-], in (0, 1): 0.6 ≥ 1 − λ/2 for λ ≥ 0.8 (clamp rim)
-    radius_mm: float = 8.0  #: R, the zone where the size is below h [mm]
+    #: R, the zone where the size is below h [mm]; 16 puts the edge size h_e at h = 6 mm
+    #: (1.4 mm) below the drawing blade's 2.1 mm end thickness (R = 8: 3.9 mm, pre-asymptotic)
+    radius_mm: float = 16.0
 
     def __post_init__(self) -> None:
         if not 0.0 < self.exponent < 1.0:
@@ -72,22 +92,146 @@ class Grading:
         scaled = np.maximum(np.asarray(distance_mm) / self.radius_mm, floor)
         return h_mm * np.minimum(1.0, scaled**self.exponent)
 
-    def size_function(self, shape: Any, p: ChiselParams, *, h_mm: float) -> tuple[Any, dict]:
-        """(s(x, y, z) [mm], info) for ``shape``, its singular edges found from the B-rep."""
+    def law_field(self, gmsh: Any, shape: Any, p: ChiselParams, *, h_mm: float) -> tuple:
+        """(gmsh field of s(d) (C++ Distance + MathEval), info).
+
+        The singular edges are found on ``shape``'s B-rep and matched to the imported
+        model's curves by their parametric midpoints (within :data:`MATCH_TOL_MM`).
+        """
         from chisel.geometry.gmsh_mesh import is_clamp_box
         from chisel.geometry.singular import singular_edges
         from scipy.spatial import cKDTree
 
-        spacing = 0.5 * self.edge_size_mm(h_mm)
-        edges = singular_edges(shape, spacing_mm=spacing,
+        edges = singular_edges(shape, spacing_mm=MATCH_TOL_MM,
                                is_clamp_face=lambda f: is_clamp_box(f.BoundingBox().zmax, p))
-        tree = cKDTree(edges.points_mm)
+        tree, curves, longest = cKDTree(edges.points_mm), [], 0.0
+        for _, tag in gmsh.model.getEntities(1):
+            lo, hi = gmsh.model.getParametrizationBounds(1, tag)
+            mid = gmsh.model.getValue(1, tag, [0.5 * (lo[0] + hi[0])])
+            if tree.query(mid)[0] <= MATCH_TOL_MM:
+                curves.append(tag)
+                longest = max(longest, float(np.linalg.norm(
+                    np.subtract(*np.reshape(gmsh.model.getValue(1, tag, [lo[0], hi[0]]),
+                                            (2, 3))))))
+        if not curves:
+            raise ValueError("no singular edge of the solid matched a gmsh curve")
+        edge = self.edge_size_mm(h_mm)
+        distance = gmsh.model.mesh.field.add("Distance")
+        gmsh.model.mesh.field.setNumbers(distance, "CurvesList", curves)
+        gmsh.model.mesh.field.setNumber(distance, "Sampling",
+                                        max(2, math.ceil(4.0 * longest / edge) + 1))
+        floor = min(1.0, h_mm / self.radius_mm) ** (1.0 / (1.0 - self.exponent))
+        law = gmsh.model.mesh.field.add("MathEval")
+        gmsh.model.mesh.field.setString(
+            law, "F", f"{h_mm!r}*Min(1,Max(F{distance}/{self.radius_mm!r},{floor!r})"
+                      f"^{self.exponent!r})")
+        return law, {"singular_edges": edges.summary(), "singular_curves": len(curves),
+                     "edge_size_mm": edge}
 
-        def size(x: float, y: float, z: float) -> float:
-            return float(self.size_mm(tree.query((x, y, z))[0], h_mm))
 
-        info = {"singular_edges": edges.summary(), "edge_size_mm": self.edge_size_mm(h_mm)}
-        return size, info
+def size_fields(gmsh: Any, shape: Any, p: ChiselParams, *, h_mm: float,
+                grading: Grading | None) -> dict[str, Any]:
+    """Set gmsh's background size: the minimum of the curved faces' sizes
+    (:func:`curvature_fields`) and, if ``grading``, its law s(d); returns info."""
+    fields = curvature_fields(gmsh, shape, h_mm)
+    info: dict[str, Any] = {"curved_surfaces": len(fields)}
+    if grading is not None:
+        law, more = grading.law_field(gmsh, shape, p, h_mm=h_mm)
+        fields.append(law)
+        info |= more
+    if fields:
+        both = gmsh.model.mesh.field.add("Min")
+        gmsh.model.mesh.field.setNumbers(both, "FieldsList", fields)
+        gmsh.model.mesh.field.setAsBackgroundMesh(both)
+    return info
+
+
+def curved_size_mm(radius_mm: float, h_mm: float) -> float:
+    """Size on a face whose smallest radius of curvature is ``radius_mm`` [mm].
+
+    min(h, θ(h)·r) with the arc per element θ(h) = min(π/3, h / :data:`ARC_REF_MM`): the
+    shank (r = 5 mm) gets about h, a 1 mm fillet an arc that halves with h.
+    """
+    return min(h_mm, min(math.pi / 3.0, h_mm / ARC_REF_MM) * radius_mm)
+
+
+def _normals(face: Any) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """(points, outward normals) of cadquery ``face`` on a grid of its trimmed UV box,
+    each (:data:`CURVATURE_SAMPLES`, :data:`CURVATURE_SAMPLES`, 3)."""
+    u0, u1, v0, v1 = face._uvBounds()
+    grid = [(a, b) for a in np.linspace(u0, u1, CURVATURE_SAMPLES)
+            for b in np.linspace(v0, v1, CURVATURE_SAMPLES)]
+    pairs = [face.normalAt(a, b) for a, b in grid]
+    shape = (CURVATURE_SAMPLES, CURVATURE_SAMPLES, 3)
+    return (np.reshape([q.toTuple() for _, q in pairs], shape),
+            np.reshape([n.toTuple() for n, _ in pairs], shape))
+
+
+def _turn_and_concavity(face: Any) -> tuple[float, bool]:
+    """(largest angle between the face's normals [rad], whether it curves concavely in some
+    direction: neighbouring normals converge, (n₂ − n₁)·(x₂ − x₁) < 0, as in a fillet)."""
+    x, n = _normals(face)
+    flat = n.reshape(-1, 3)
+    turn = float(np.arccos(np.clip(flat @ flat.T, -1.0, 1.0)).max())
+    bends = [np.sum(np.diff(n, axis=a) * np.diff(x, axis=a), axis=-1) /
+             np.maximum(np.sum(np.diff(x, axis=a) ** 2, axis=-1), 1e-30) for a in (0, 1)]
+    return turn, bool(min(b.min() for b in bends) < -CONCAVE_MIN_CURVATURE)
+
+
+def _constant_field(gmsh: Any, tag: int, size: float) -> int:
+    field = gmsh.model.mesh.field.add("Constant")
+    gmsh.model.mesh.field.setNumbers(field, "SurfacesList", [tag])
+    gmsh.model.mesh.field.setNumber(field, "IncludeBoundary", 1)
+    gmsh.model.mesh.field.setNumber(field, "VIn", size)
+    gmsh.model.mesh.field.setNumber(field, "VOut", 1e22)
+    return field
+
+
+def curvature_fields(gmsh: Any, shape: Any, h_mm: float) -> list[int]:
+    """One gmsh field per curved surface: with r its smallest radius of curvature (from the
+    largest curvature at :data:`CURVATURE_SAMPLES`² points) and d the distance to it,
+    s(d) = min(h, θ(h)·(r + d)) on a concave face (:func:`curved_size_mm` on it, growing
+    linearly away from it, so the volume around a fillet, a stress raiser, is as fine as
+    its surface: the shoulder's otherwise dominated the error of axial mode 3), and the
+    constant θ(h)·r on the surface of a convex one; every size ∝ h.
+
+    A face whose normals turn by at most :data:`ONE_ELEMENT_TURN_RAD` (the ram's 60° corner
+    roundings) is left at h: one quadratic element spans its whole arc. gmsh numbers the
+    STEP's faces in OCC's order, as ``shape.Faces()`` does (checked by area).
+    """
+    faces = shape.Faces()
+    surfaces = [tag for _, tag in gmsh.model.getEntities(2)]
+    if len(faces) != len(surfaces):
+        raise ValueError(f"gmsh read {len(surfaces)} faces of the solid's {len(faces)}")
+    fields = []
+    for face, tag in zip(faces, surfaces, strict=True):
+        if not math.isclose(gmsh.model.occ.getMass(2, tag), face.Area(), rel_tol=AREA_MATCH_REL):
+            raise ValueError(f"gmsh surface {tag} is not the solid's face {tag} (areas differ)")
+        (u0, v0), (u1, v1) = np.transpose(gmsh.model.getParametrizationBounds(2, tag))
+        u, v = np.meshgrid(np.linspace(u0, u1, CURVATURE_SAMPLES),
+                           np.linspace(v0, v1, CURVATURE_SAMPLES))
+        uv = np.column_stack([u.ravel(), v.ravel()]).ravel()
+        kappa = np.abs(gmsh.model.getCurvature(2, tag, uv))
+        turn, concave = _turn_and_concavity(face) if kappa.max() > 1e-9 else (0.0, False)
+        if turn <= ONE_ELEMENT_TURN_RAD:
+            continue
+        radius = float(1.0 / kappa.max())
+        size = curved_size_mm(radius, h_mm)
+        if size >= h_mm:
+            continue
+        if not concave:
+            fields.append(_constant_field(gmsh, tag, size))
+            continue
+        distance = gmsh.model.mesh.field.add("Distance")
+        gmsh.model.mesh.field.setNumbers(distance, "SurfacesList", [tag])
+        diagonal = math.dist(*np.reshape(gmsh.model.getBoundingBox(2, tag), (2, 3)))
+        gmsh.model.mesh.field.setNumber(distance, "Sampling", min(
+            MAX_SURFACE_SAMPLING, math.ceil(4.0 * diagonal / size) + 1))
+        field = gmsh.model.mesh.field.add("MathEval")
+        gmsh.model.mesh.field.setString(
+            field, "F", f"Min({h_mm!r},{size / radius!r}*({radius!r}+F{distance}))")
+        fields.append(field)
+    return fields
 
 
 def tet_edges(tets: NDArray[np.int64]) -> NDArray[np.int64]:
@@ -123,11 +267,49 @@ def quadratic_skfem_mesh(mesh: TetMesh, *, scale: float = 1.0) -> Any:
     return MeshTet2(np.ascontiguousarray(np.hstack([vertices, mid])), m.t)
 
 
-def quadratic_volume_mm3(mesh: TetMesh) -> float:
-    """Volume of quadratic ``mesh`` [mm^3] (det J of the P2 map is cubic: exact at degree 3)."""
+def _curved_basis(mesh: TetMesh) -> Any:
     from skfem import Basis, ElementTetP0
 
-    return float(Basis(quadratic_skfem_mesh(mesh), ElementTetP0(), intorder=3).dx.sum())
+    return Basis(quadratic_skfem_mesh(mesh), ElementTetP0(), intorder=3)
+
+
+def folded_tets(mesh: TetMesh) -> NDArray[np.bool_]:
+    """Which tets of quadratic ``mesh`` fold over: det J changes sign at a quadrature point
+    (degree 3, where the cubic det J is integrated exactly), (n_tets,)."""
+    basis = _curved_basis(mesh)
+    det = basis.mapping.detDF(basis.X)
+    return np.any(det * np.sign(np.median(det)) <= 0.0, axis=1)
+
+
+def quadratic_volume_mm3(mesh: TetMesh) -> float:
+    """Volume of quadratic ``mesh`` [mm^3] (det J of the P2 map is cubic: exact at degree 3).
+
+    Raises ``ValueError`` if a curved tet folds over (:func:`folded_tets`).
+    """
+    folded = int(folded_tets(mesh).sum())
+    if folded:
+        raise ValueError(f"quadratic mesh: {folded} curved tets fold over (det J changes sign)")
+    return float(_curved_basis(mesh).dx.sum())
+
+
+def unfolded(mesh: TetMesh) -> TetMesh:
+    """``mesh`` with the edges of every folded tet straightened (mid-edge node on the chord),
+    repeated until none folds (straight tets are positive: :func:`check_mesh`)."""
+    n_vertices = int(mesh.info["quadratic_vertices"])
+    edges = tet_edges(mesh.tets)
+    keys = edges[:, 0] * n_vertices + edges[:, 1]
+    local = np.sort(mesh.tets[:, [0, 1, 1, 2, 2, 0, 0, 3, 2, 3, 1, 3]].reshape(-1, 6, 2), axis=2)
+    tet_edge = np.searchsorted(keys, local[..., 0] * n_vertices + local[..., 1])
+    points, count = mesh.points_mm.copy(), 0
+    for _ in range(MAX_UNFOLD_ROUNDS):
+        folded = folded_tets(replace(mesh, points_mm=points))
+        if not folded.any():
+            break
+        bent = np.unique(tet_edge[folded])
+        points[n_vertices + bent] = points[edges[bent]].mean(axis=1)
+        count += len(bent)
+    info = mesh.info | {"straightened_edges": mesh.info.get("straightened_edges", 0) + count}
+    return replace(mesh, points_mm=points, info=info)
 
 
 def _quadratic(points: NDArray, tets10: NDArray, tags: dict) -> tuple:
@@ -145,25 +327,30 @@ def _quadratic(points: NDArray, tets10: NDArray, tags: dict) -> tuple:
     vertices, mid_points = points[corners], points[mids[first]]
     chord = vertices[edges].mean(axis=1)
     lengths = np.linalg.norm(vertices[edges[:, 1]] - vertices[edges[:, 0]], axis=1)
-    offset = float((np.linalg.norm(mid_points - chord, axis=1) / lengths).max())
-    if offset > MID_NODE_MAX_OFFSET:
-        raise ValueError(f"gmsh mid-edge nodes sit {offset:.2f} edge lengths off their chords")
+    offsets = np.linalg.norm(mid_points - chord, axis=1) / lengths
+    far = offsets > MID_NODE_MAX_OFFSET
+    if far.mean() > MAX_STRAIGHTENED_FRACTION:
+        raise ValueError(f"{far.mean():.1%} of gmsh's mid-edge nodes sit more than "
+                         f"{MID_NODE_MAX_OFFSET} edge lengths off their chords")
+    mid_points[far] = chord[far]
     tags = {name: renumber[t] for name, t in tags.items()}
-    return np.vstack([vertices, mid_points]), tets, tags, offset
+    return np.vstack([vertices, mid_points]), tets, tags, int(far.sum())
 
 
 def graded_options(h_mm: float, grading: Grading | None, order: int) -> dict[str, Any]:
     """Every setting that changes a graded mesh (the cache key's mesher part)."""
-    from chisel.geometry.gmsh_mesh import gmsh_options
+    from chisel.geometry.gmsh_mesh import GRADED_FLOOR_PER_H, gmsh_options
 
     curved = {"curvature_elements_per_h": CURVED_ELEMENTS_PER_H,
               "min_circle_elements": CURVED_MIN_CIRCLE} if order == 2 else {}
-    return gmsh_options(h_mm) | curved | {
+    sizing = {"arc_ref_mm": ARC_REF_MM, "one_element_turn_rad": ONE_ELEMENT_TURN_RAD,
+              "floor_per_h": GRADED_FLOOR_PER_H, "extend_from_boundary": 0}
+    return gmsh_options(h_mm) | curved | sizing | {
         "grading": asdict(grading) if grading else None, "order": int(order),
         "graded_format": GRADED_FORMAT}
 
 
-def build_graded_mesh(p: ChiselParams, *, h_mm: float, kind: str = "nominal",
+def build_graded_mesh(p: ChiselParams, *, h_mm: float, kind: str = DEFAULT_KIND,
                       grading: Grading | None = Grading(), order: int = 2) -> TetMesh:
     """Mesh solid ``kind`` with gmsh now: graded, order 1 or 2 (no cache), checked."""
     from chisel.geometry.cad import chisel_solid
@@ -176,15 +363,17 @@ def build_graded_mesh(p: ChiselParams, *, h_mm: float, kind: str = "nominal",
     circle = circle_elements(p, h_mm, per_h=CURVED_ELEMENTS_PER_H, minimum=CURVED_MIN_CIRCLE) \
         if order == 2 else None
     points, tets, tags, info = gmsh_tets(shape, p, h_mm=h_mm, grading=grading, order=order,
-                                         circle=circle)
+                                         circle=circle, sized=True)
     if order == 2:
-        points, tets, tags, offset = _quadratic(points, tets, tags)
-        info |= {"quadratic_vertices": int(tets.max()) + 1, "max_mid_offset": offset}
+        points, tets, tags, straightened = _quadratic(points, tets, tags)
+        info |= {"quadratic_vertices": int(tets.max()) + 1, "straightened_edges": straightened}
     info |= {"mesher": "gmsh", "kind": kind, "h_mm": float(h_mm),
              "seconds": time.perf_counter() - start,
              "options": graded_options(h_mm, grading, order)}
     mesh = TetMesh(points_mm=points, tets=tets, tags=tags, gauge_mm=np.full(3, np.nan),
                    info=info)
+    if order == 2:
+        mesh = unfolded(mesh)
     curved = quadratic_volume_mm3(mesh) if order == 2 else None
     check_mesh(mesh, cad_volume_mm3=shape.Volume(), mesh_volume_mm3=curved)
     log.info("graded gmsh P%d geometry at h = %g mm: %d nodes, %d tets in %.1f s", order, h_mm,
@@ -192,7 +381,7 @@ def build_graded_mesh(p: ChiselParams, *, h_mm: float, kind: str = "nominal",
     return mesh
 
 
-def graded_mesh(p: ChiselParams, *, h_mm: float, kind: str = "nominal",
+def graded_mesh(p: ChiselParams, *, h_mm: float, kind: str = DEFAULT_KIND,
                 grading: Grading | None = Grading(), order: int = 2,
                 cache_dir: str | Path | None = None) -> TetMesh:
     """:func:`build_graded_mesh`, through the mesh cache, with the gauge set."""

@@ -3,22 +3,24 @@ r"""Certified 3D axial frequencies: graded curved meshes refined until the error
 A level is a gmsh mesh of the solid at target size h_k = h_0 / r^k (r = :data:`H_RATIO`),
 graded toward the singular edges and with curved (isoparametric P2) boundaries
 (:func:`chisel.geometry.graded_mesh.graded_mesh`), solved with P2. The meshes are not nested,
-but they are deterministic and all come from the same size field, so the error behaves as
-e_k ≈ C N_k^{−q} in the level's DOFs N_k. From three levels the exponent q solves
+but they are deterministic and every size in their field scales with h (the bulk, the curved
+faces, the grading), so the error behaves as e_k ≈ C h_k^p. The levels' DOFs do not grow as
+h^{-3} (the drawing's fillets and thin blade keep a fixed share), so h, not N, is the
+variable. From three levels the order p solves
 
 .. math::
 
     \frac{f_{k-2} - f_{k-1}}{f_{k-1} - f_k}
-      = \frac{N_{k-2}^{-q} - N_{k-1}^{-q}}{N_{k-1}^{-q} - N_k^{-q}},
+      = \frac{h_{k-2}^{p} - h_{k-1}^{p}}{h_{k-1}^{p} - h_k^{p}},
 
-(bisection on [:data:`Q_MIN`, :data:`Q_MAX`]; reported as the order in h, 3q). The error of
-the finest level is the Richardson estimate with q capped at :data:`Q_CAP`, times a safety
-factor S (:data:`SAFETY`):
+(bisection on [3 :data:`Q_MIN`, 3 :data:`Q_MAX`], computed as q = p/3 on n_k = h_k^{-3}).
+The error of the finest level is the Richardson estimate with p capped at 3 :data:`Q_CAP`,
+times a safety factor S (:data:`SAFETY`):
 
 .. math::
 
     |f_k - f| \le \varepsilon_k = S\,|f_{k-1} - f_k|\,
-        \frac{N_k^{-q}}{N_{k-1}^{-q} - N_k^{-q}} .
+        \frac{h_k^{p}}{h_{k-1}^{p} - h_k^{p}} .
 
 If the two differences disagree in sign, or q falls outside its bracket, the sequence is not
 yet asymptotic: q is set to Q_MIN (the most pessimistic rate) and the level is flagged.
@@ -39,6 +41,7 @@ from typing import Any
 import numpy as np
 from chisel.geometry import ChiselParams
 from chisel.geometry.graded_mesh import Grading
+from chisel.geometry.solids import DEFAULT_KIND
 from numpy.typing import NDArray
 
 log = logging.getLogger(__name__)
@@ -164,9 +167,9 @@ def richardson_error(dofs: NDArray[np.float64], values: NDArray[np.float64]) -> 
 
 def estimate(levels: tuple[CertifiedLevel, ...], rtol: float, reason: str) -> CertifiedFrequencies:
     """The certified result of ``levels`` (at least three)."""
-    dofs = np.array([lv.dofs for lv in levels], float)
+    sizes = np.array([lv.h_mm for lv in levels], float) ** -3.0  # N ∝ h^-3, self-similar
     f = np.array([lv.axial_hz for lv in levels])
-    out = [richardson_error(dofs, f[:, k]) for k in range(f.shape[1])]
+    out = [richardson_error(sizes, f[:, k]) for k in range(f.shape[1])]
     errors = np.array([o[0] for o in out])
     converged = bool(np.all(errors <= rtol * f[-1]))
     return CertifiedFrequencies(
@@ -210,7 +213,7 @@ def _memory_stop(levels: list[CertifiedLevel], options: CertifyOptions) -> str |
             f"need ~{need:.1f} GB > max_memory_gb = {options.max_memory_gb:g} GB")
 
 
-def certify_axial(p: ChiselParams, *, kind: str = "nominal",
+def certify_axial(p: ChiselParams, *, kind: str = DEFAULT_KIND,
                   options: CertifyOptions = CertifyOptions(),
                   cache_dir: Any = None) -> CertifiedFrequencies:
     """Refine graded curved P2 levels until each axial frequency's error is ≤ ``rtol``.
@@ -278,3 +281,30 @@ def certified_gaps(f1d_hz: NDArray[np.float64],
                                 f3d_error_hz=float(e), gap=float(f3 / f1 - 1.0),
                                 gap_error=float(e / f1)))
     return tuple(out)
+
+
+@dataclass(frozen=True, kw_only=True)
+class CertifiedComparison:
+    """Certified 3D axial frequencies and their gaps to both rods (compare's and the study's
+    ``certified`` block)."""
+
+    frequencies: CertifiedFrequencies  #: the certified 3D values
+    gaps_paper_rod: tuple[CertifiedGap, ...]  #: against the paper's 15-element rod
+    gaps_converged_rod: tuple[CertifiedGap, ...]  #: against the converged rod
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON form (field names in README, "Certified 3D frequencies")."""
+        return {"frequencies": self.frequencies.to_dict(),
+                "gaps_paper_rod": [g.to_dict() for g in self.gaps_paper_rod],
+                "gaps_converged_rod": [g.to_dict() for g in self.gaps_converged_rod]}
+
+
+def certified_comparison(p: ChiselParams, *, f1d_paper_hz: NDArray[np.float64],
+                         f1d_converged_hz: NDArray[np.float64],
+                         options: CertifyOptions = CertifyOptions(),
+                         cache_dir: Any = None) -> CertifiedComparison:
+    """:func:`certify_axial` on the default solid, and its gaps to both rods' frequencies."""
+    result = certify_axial(p, options=options, cache_dir=cache_dir)
+    return CertifiedComparison(frequencies=result,
+                               gaps_paper_rod=certified_gaps(f1d_paper_hz, result),
+                               gaps_converged_rod=certified_gaps(f1d_converged_hz, result))

@@ -145,8 +145,34 @@ def _convergence_section(r: Any) -> list[str]:
         out += ["Geometry (faceting) error: independent meshes per base size, P2; the "
                 "discretisation part is scaled from the refinement sweep and removed, the rest "
                 "is relative to the finest mesh:", _geometry_table(c3.geometry)]
+    out += _certified_lines(getattr(r, "certified", None))
     out.append(f"![1D convergence]({r.figures.convergence_1d})")
     return out
+
+
+def _certified_lines(c: Any) -> list[str]:
+    """The certified 3D frequencies and both gaps with their error bars (none if not run)."""
+    if c is None:
+        return []
+    f = c.frequencies
+    levels = table(["level", "h [mm]", "DOFs", "volume error",
+                    *[f"axial {k + 1} [Hz]" for k in range(len(f.frequencies_hz))]],
+                   [[i + 1, num(lv.h_mm, 2), lv.dofs, sci(lv.volume_rel_error),
+                     *[num(x, 2) for x in lv.axial_hz]] for i, lv in enumerate(f.levels)])
+    rows = [[g.mode, f"{num(g.f3d_hz, 1)} ± {num(g.f3d_error_hz, 1)}",
+             f"{pct(g.f3d_error_hz / g.f3d_hz, 3, signed=False)}", num(q, 2),
+             f"{pct(p.gap, 3)} ± {pct(p.gap_error, 3, signed=False)}",
+             "yes" if p.sign_resolved else "NO",
+             f"{pct(g.gap, 3)} ± {pct(g.gap_error, 3, signed=False)}",
+             "yes" if g.sign_resolved else "NO"]
+            for g, p, q in zip(c.gaps_converged_rod, c.gaps_paper_rod, f.orders, strict=True)]
+    return ["### Certified 3D frequencies",
+            "Graded, curved (isoparametric P2), deterministic gmsh meshes of the same solid, "
+            "refined by 1/sqrt(2) in h; the error bar is twice the Richardson estimate from "
+            f"the last three levels with the observed order capped at 2 ({f.stop_reason}, "
+            f"request {pct(f.rtol, 3, signed=False)}).", levels,
+            table(["mode", "3D [Hz]", "error bar", "order (h)", "3D/paper rod - 1",
+                   "sign resolved", "3D/converged rod - 1", "sign resolved"], rows)]
 
 
 def _damping_section(r: Any) -> list[str]:

@@ -44,6 +44,7 @@ if TYPE_CHECKING:
 
 log = logging.getLogger(__name__)
 
+STUDY_RTOL = 5e-4  #: the certified step's request: every axial error bar ≤ 0.05 %
 CODE_1D = ("chisel.geometry.params", "chisel.geometry.sections", "chisel.fem1d",
            "chisel.damping", "chisel.studies.paper", "chisel.studies.convergence")
 CODE_3D = ("chisel.geometry", "chisel.fem1d", "chisel.fem3d", "chisel.damping",
@@ -125,6 +126,7 @@ class StudyResult:
     renders: RenderedModes  #: the mode pictures written
     figures: Figures  #: the matplotlib figures written
     gauge_3d: tuple[Measurement3D, ...] = ()  #: Fig. 6 3D panel: centred, eccentric records
+    certified: Any = None  #: :class:`.certify3d.CertifiedComparison` (None with ``--quick``)
 
     def to_dict(self) -> dict[str, Any]:
         """The ``results.json`` object, after the context block (tool, parameters, options)."""
@@ -134,7 +136,8 @@ class StudyResult:
                 "compare": self.compare.to_dict(),
                 "convergence_3d": self.convergence_3d.to_dict(),
                 "renders": self.renders.to_dict(), "figures": self.figures.to_dict(),
-                "gauge_3d": [m.to_dict() for m in self.gauge_3d]}
+                "gauge_3d": [m.to_dict() for m in self.gauge_3d],
+                "certified": None if self.certified is None else self.certified.to_dict()}
 
 
 def _compare(params: ChiselParams, options: StudyOptions) -> tuple[Comparison, RenderSet]:
@@ -191,6 +194,25 @@ def _prism_check(params: ChiselParams, options: StudyOptions,
                                inputs=inputs) for o in (1, 2)]
     return Convergence3DResult(solid="clamped square prism", sweeps=tuple(sweeps),
                                side_mm=side, length_mm=params.total_length_mm)
+
+
+def _certified(params: ChiselParams, options: StudyOptions, cache: StepCache,
+               comparison: Comparison) -> Any:
+    """The certified 3D frequencies and gaps (:mod:`.certify3d`), cached as a step."""
+    from chisel.studies.certify3d import CertifyOptions, certified_comparison
+
+    o = CertifyOptions(rtol=STUDY_RTOL, n_axial=options.n_axial,
+                       max_memory_gb=options.max_memory_gb or CertifyOptions().max_memory_gb)
+    f1d = comparison.f1d_hz
+    fine = np.array([a.f1d_fine_hz for a in comparison.axial])
+    result, _ = cache.run(
+        "certify-3d", lambda: certified_comparison(params, f1d_paper_hz=f1d,
+                                                   f1d_converged_hz=fine, options=o,
+                                                   cache_dir=options.mesh_cache),
+        inputs={"params": param_subset(params), "rtol": o.rtol, "n_axial": o.n_axial,
+                "max_memory_gb": o.max_memory_gb, "f1d": f1d.tolist(), "fine": fine.tolist()},
+        code=(*CODE_3D, "chisel.studies.certify3d"))
+    return result
 
 
 def sweep_options(options: StudyOptions) -> Sweep3DOptions:
@@ -251,6 +273,7 @@ def run_study(params: ChiselParams, options: StudyOptions, *, cache: StepCache,
     (comparison, renders), _ = cache.run("compare", lambda: _compare(params, options),
                                          inputs=inputs["compare"], code=CODE_3D)
     conv3d = _converge_3d(params, options, cache, comparison)
+    certified = None if options.quick else _certified(params, options, cache, comparison)
     gauge, _ = cache.run("gauge-3d", lambda: _gauge_3d(params, options),
                          inputs=inputs["gauge-3d"], code=CODE_GAUGE)
     pictures = write_renders(renders, out, gif=options.gif)
@@ -261,4 +284,4 @@ def run_study(params: ChiselParams, options: StudyOptions, *, cache: StepCache,
                      steps_computed=tuple(cache.computed), steps_loaded=tuple(cache.loaded))
     return StudyResult(meta=meta, paper=paper, convergence_1d=conv1d, compare=comparison,
                        convergence_3d=conv3d, renders=pictures, figures=figures,
-                       gauge_3d=gauge)
+                       gauge_3d=gauge, certified=certified)

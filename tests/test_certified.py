@@ -174,6 +174,21 @@ def test_certified_interval_contains_the_independent_reference(short_cylinder):
     assert abs(result.levels[-1].volume_rel_error) < tol.CURVED_VOLUME_REL * 10  # h = 3 mm
 
 
+@pytest.mark.slow
+def test_certified_interval_contains_the_exact_answer_at_zero_poisson_ratio(tmp_path):
+    from dataclasses import replace
+
+    from chisel.studies.certify3d import CertifyOptions, certify_axial
+
+    p = replace(SHORT, poisson_ratio=0.0)  # ν = 0: the rod is exact, f = √(E/ρ) / (4L)
+    exact = math.sqrt(p.youngs_modulus_pa / p.density_kg_m3) / (4.0 * p.total_length_mm * 1e-3)
+    options = CertifyOptions(h0_mm=8.0, rtol=1e-3, n_axial=1, max_levels=3)
+    result = certify_axial(p, kind="uniform_cylinder", options=options, cache_dir=tmp_path)
+    f, error = result.frequencies_hz[0], result.errors_hz[0]
+    assert abs(f - exact) <= error, f"{f} ± {error} Hz misses the exact {exact} Hz"
+    assert error < tol.CERTIFIED_EXACT_BAR_REL * f  # a real bound, not a vacuous one
+
+
 @pytest.mark.parametrize("argv", [["modes", "--model", "1d", "--rtol", "1e-4"],
                                   ["modes", "--model", "3d", "--rtol", "1e-4", "--h-mm", "3"],
                                   ["modes", "--model", "3d", "--rtol", "0.5"]])

@@ -164,3 +164,26 @@ def test_discretisation_error_scales_to_other_base_sizes_as_h_to_the_p():
     assert res.extrapolated_hz[0] == pytest.approx(1000.0, rel=1e-12)
     e = scaled_discretisation(res, np.array([6.0, 3.0]), base_h_mm=6.0, rate=np.array([2.0]))
     np.testing.assert_allclose(e[:, 0], [1e-3, 2.5e-4], rtol=1e-9)
+
+
+def test_convergence_figure_plots_the_errors_its_table_prints():
+    from chisel.studies.convergence import error_figure
+    from chisel.studies.report_markdown import _sweep_table
+
+    dofs = np.array([1000, 8000, 64000])
+    p1 = analyse(model="3d P1", level_labels=["a", "b", "c"], dofs=dofs, h=[4.0, 2.0, 1.0],
+                 frequencies_hz=np.array([[110.0, 230.0], [102.5, 207.5], [100.6, 201.9]]),
+                 theory_order=2.0)
+    p2 = analyse(model="3d P2", level_labels=["a", "b"], dofs=dofs[:2], h=[4.0, 2.0],
+                 frequencies_hz=np.array([[101.0, 203.0], [100.2, 200.6]]), theory_order=4.0,
+                 assumed_order=p1.observed_order)  # two levels: the P1-observed order
+    fig = error_figure([p1, p2], title="t")
+    plotted = {ln.get_label(): ln.get_ydata() for ln in fig.axes[0].lines
+               if " mode " in ln.get_label()}
+    for s in (p1, p2):
+        text = _sweep_table(s)
+        for k in range(s.n_modes):
+            y = plotted[f"{s.model} mode {k + 1}"]
+            np.testing.assert_allclose(y, np.abs(s.relative_errors[:, k]), rtol=1e-12)
+            for value in s.relative_errors[:, k]:
+                assert f"{100 * value:+.3f} %" in text  # the table prints the same numbers

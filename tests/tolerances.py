@@ -271,3 +271,6 @@ UNIT_REL = 1e-12
 #: differences (measured); 1e-9 is far below any change a flipped byte makes to a result.
 RECOMPUTED_REL = 1e-9
 RECOMPUTED_ABS = 1e-12  #: the same, for values that are zero (errors of the finest level)
+#: The ν = 0 cylinder's certified bar must be a real bound: below 0.1 % of f (P2 on three
+#: graded levels h = 8, 5.7, 4 mm gives ~1e-5; 0.1 % is the study's coarsest useful bar).
+CERTIFIED_EXACT_BAR_REL = 1e-3

@@ -94,14 +94,11 @@ def certified_block(params: ChiselParams, axial: list[dict[str, Any]], options: 
     ``f1d_hz`` and ``f1d_fine_hz``.
     """
     import numpy as np
-    from chisel.studies.certify3d import certified_gaps, certify_axial
+    from chisel.studies.certify3d import certified_comparison
 
-    result = certify_axial(params, options=options)
-    paper = np.array([r["f1d_hz"] for r in axial])
-    fine = np.array([r["f1d_fine_hz"] for r in axial])
-    return {"frequencies": result.to_dict(),
-            "gaps_paper_rod": [g.to_dict() for g in certified_gaps(paper, result)],
-            "gaps_converged_rod": [g.to_dict() for g in certified_gaps(fine, result)]}
+    return certified_comparison(
+        params, f1d_paper_hz=np.array([r["f1d_hz"] for r in axial]),
+        f1d_converged_hz=np.array([r["f1d_fine_hz"] for r in axial]), options=options).to_dict()
 
 
 def certified_compare_text(block: dict[str, Any]) -> str:
