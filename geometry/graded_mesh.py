@@ -104,15 +104,13 @@ class Grading:
 
         edges = singular_edges(shape, spacing_mm=MATCH_TOL_MM,
                                is_clamp_face=lambda f: is_clamp_box(f.BoundingBox().zmax, p))
-        tree, curves, longest = cKDTree(edges.points_mm), [], 0.0
+        tree, curves = cKDTree(edges.points_mm), []
         for _, tag in gmsh.model.getEntities(1):
             lo, hi = gmsh.model.getParametrizationBounds(1, tag)
-            mid = gmsh.model.getValue(1, tag, [0.5 * (lo[0] + hi[0])])
-            if tree.query(mid)[0] <= MATCH_TOL_MM:
+            if tree.query(gmsh.model.getValue(1, tag, [0.5 * (lo[0] + hi[0])]))[0] \
+                    <= MATCH_TOL_MM:
                 curves.append(tag)
-                longest = max(longest, float(np.linalg.norm(
-                    np.subtract(*np.reshape(gmsh.model.getValue(1, tag, [lo[0], hi[0]]),
-                                            (2, 3))))))
+        longest = float(edges.lengths_mm.max())  # closed curves too (a circle's ends meet)
         if not curves:
             raise ValueError("no singular edge of the solid matched a gmsh curve")
         edge = self.edge_size_mm(h_mm)

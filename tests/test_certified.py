@@ -220,11 +220,11 @@ def test_calculix_c3d10_on_the_curved_mesh_matches_our_curved_p2(tmp_path):
     from chisel.fem3d.mesh import skfem_mesh
     from chisel.fem3d.modal import solve_modes
 
-    m = skfem_mesh(_mesh(SHORT, 6.0))
+    m = skfem_mesh(_mesh(SHORT, 4.0))
     mat = Material.from_params(SHORT)
     ours = solve_modes(m, mat, n_modes=6).frequencies_hz
     ccx = run_ccx(write_inp(tmp_path / "cyl.inp", m, mat, order=2, n_modes=6)).frequencies_hz
-    np.testing.assert_allclose(ccx, ours, rtol=tol.CALCULIX_CURVED_REL)
+    np.testing.assert_allclose(ccx, ours, rtol=tol.CALCULIX_CURVED_SIZED_REL)
 
 
 @pytest.mark.slow
@@ -237,3 +237,24 @@ def test_certified_text_and_json_carry_every_level_and_error_bar(short_cylinder)
     assert [lv["dofs"] for lv in data["levels"]] == [n for n, _ in short_cylinder["graded"]]
     text = certified_text(data)
     assert f"{data['errors_hz'][0]:.2f}" in text and data["stop_reason"] in text
+
+
+def test_report_prints_each_certified_frequency_gap_and_sign_from_the_result():
+    from chisel.studies.certify3d import (CertifiedComparison, CertifiedFrequencies,
+                                          CertifiedLevel, certified_gaps)
+    from chisel.studies.report_markdown import _certified_lines
+
+    level = CertifiedLevel(h_mm=3.0, dofs=1000, axial_hz=np.array([990.0, 1003.0]),
+                           mesh_seconds=1.0, solve_seconds=1.0, volume_rel_error=-1e-5)
+    f = CertifiedFrequencies(
+        levels=(level,) * 3, frequencies_hz=np.array([990.0, 1003.0]),
+        errors_hz=np.array([2.0, 5.0]), orders=np.array([2.0, 2.0]),
+        asymptotic=np.array([True, True]), rtol=5e-4, converged=False, stop_reason="test")
+    c = CertifiedComparison(frequencies=f, gaps_paper_rod=certified_gaps(np.full(2, 1e3), f),
+                            gaps_converged_rod=certified_gaps(np.full(2, 995.0), f))
+    text = "\n".join(_certified_lines(c))
+    assert "990.0 ± 2.0" in text and "1003.0 ± 5.0" in text
+    assert "-1.000 % ± 0.200 %" in text and "+0.300 % ± 0.500 %" in text  # vs the paper rod
+    row = next(line for line in text.splitlines() if "1003.0 ±" in line)
+    assert row.count("NO") == 1 and row.count("yes") == 1  # +0.3 ± 0.5 %, +0.80 ± 0.50 %
+    assert _certified_lines(None) == []  # a quick study has no certified block

@@ -274,3 +274,7 @@ RECOMPUTED_ABS = 1e-12  #: the same, for values that are zero (errors of the fin
 #: The ν = 0 cylinder's certified bar must be a real bound: below 0.1 % of f (P2 on three
 #: graded levels h = 8, 5.7, 4 mm gives ~1e-5; 0.1 % is the study's coarsest useful bar).
 CERTIFIED_EXACT_BAR_REL = 1e-3
+#: C3D10 vs our P2 on the same curved mesh, now that curved faces are sized by radius (arcs of
+#: h/5.7 rad per element, so more curved tets): measured 3.1e-4 at h = 4 mm (6.2e-4 at 6 mm),
+#: C3D10's 4-point rule being inexact on curved tets; it falls with h.
+CALCULIX_CURVED_SIZED_REL = 5e-4

@@ -78,9 +78,12 @@ def run_certified(args: argparse.Namespace, params: ChiselParams) -> int:
 
 
 def compare_options(args: argparse.Namespace) -> Any:
-    """The :class:`CertifyOptions` of ``chisel compare --rtol``."""
+    """The :class:`CertifyOptions` of ``chisel compare --rtol`` (raises ``ValueError`` on bad
+    input: the certified path meshes the built-in solid, so not with ``--cad``)."""
     from chisel.studies.certify3d import CertifyOptions
 
+    if getattr(args, "cad", None) is not None:
+        raise ValueError("--rtol certifies the built-in solid: it cannot be combined with --cad")
     return CertifyOptions(rtol=args.rtol, n_axial=args.n_axial or CertifyOptions().n_axial,
                           max_memory_gb=args.max_memory_gb or CertifyOptions().max_memory_gb,
                           max_levels=args.max_levels)
