@@ -240,8 +240,12 @@ def test_certified_text_and_json_carry_every_level_and_error_bar(short_cylinder)
 
 
 def test_report_prints_each_certified_frequency_gap_and_sign_from_the_result():
-    from chisel.studies.certify3d import (CertifiedComparison, CertifiedFrequencies,
-                                          CertifiedLevel, certified_gaps)
+    from chisel.studies.certify3d import (
+        CertifiedComparison,
+        CertifiedFrequencies,
+        CertifiedLevel,
+        certified_gaps,
+    )
     from chisel.studies.report_markdown import _certified_lines
 
     level = CertifiedLevel(h_mm=3.0, dofs=1000, axial_hz=np.array([990.0, 1003.0]),
