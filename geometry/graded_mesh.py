@@ -52,6 +52,9 @@ MID_NODE_MAX_OFFSET = 0.25
 #: More straightened edges than this fraction means the node order was misread.
 MAX_STRAIGHTENED_FRACTION = 0.01
 MAX_UNFOLD_ROUNDS = 5  #: straightening rounds for curved tets that fold over
+#: Quadrature degree of the fold check (31 points): the degree-3 rule (5 points) missed 10 of
+#: the tets of the drawing at h = 3 mm that CalculiX's 4-point C3D10 rule found folded (5 of them).
+FOLD_CHECK_ORDER = 8
 #: A gmsh curve is a singular edge if its parametric midpoint is this close to one [mm].
 MATCH_TOL_MM = 0.05
 #: Graded meshes size curved faces by radius (:func:`curved_size_mm`): arc θ = h / this [rad/mm]
@@ -272,9 +275,11 @@ def _curved_basis(mesh: TetMesh) -> Any:
 
 
 def folded_tets(mesh: TetMesh) -> NDArray[np.bool_]:
-    """Which tets of quadratic ``mesh`` fold over: det J changes sign at a quadrature point
-    (degree 3, where the cubic det J is integrated exactly), (n_tets,)."""
-    basis = _curved_basis(mesh)
+    """Which tets of quadratic ``mesh`` fold over: det J changes sign at one of the points of
+    the degree-:data:`FOLD_CHECK_ORDER` rule, (n_tets,)."""
+    from skfem import Basis, ElementTetP0
+
+    basis = Basis(quadratic_skfem_mesh(mesh), ElementTetP0(), intorder=FOLD_CHECK_ORDER)
     det = basis.mapping.detDF(basis.X)
     return np.any(det * np.sign(np.median(det)) <= 0.0, axis=1)
 
