@@ -78,9 +78,12 @@ def run_certified(args: argparse.Namespace, params: ChiselParams) -> int:
 
 
 def compare_options(args: argparse.Namespace) -> Any:
-    """The :class:`CertifyOptions` of ``chisel compare --rtol``."""
+    """The :class:`CertifyOptions` of ``chisel compare --rtol`` (raises ``ValueError`` on bad
+    input: the certified path meshes the built-in solid, so not with ``--cad``)."""
     from chisel.studies.certify3d import CertifyOptions
 
+    if getattr(args, "cad", None) is not None:
+        raise ValueError("--rtol certifies the built-in solid: it cannot be combined with --cad")
     return CertifyOptions(rtol=args.rtol, n_axial=args.n_axial or CertifyOptions().n_axial,
                           max_memory_gb=args.max_memory_gb or CertifyOptions().max_memory_gb,
                           max_levels=args.max_levels)
@@ -94,14 +97,11 @@ def certified_block(params: ChiselParams, axial: list[dict[str, Any]], options: 
     ``f1d_hz`` and ``f1d_fine_hz``.
     """
     import numpy as np
-    from chisel.studies.certify3d import certified_gaps, certify_axial
+    from chisel.studies.certify3d import certified_comparison
 
-    result = certify_axial(params, options=options)
-    paper = np.array([r["f1d_hz"] for r in axial])
-    fine = np.array([r["f1d_fine_hz"] for r in axial])
-    return {"frequencies": result.to_dict(),
-            "gaps_paper_rod": [g.to_dict() for g in certified_gaps(paper, result)],
-            "gaps_converged_rod": [g.to_dict() for g in certified_gaps(fine, result)]}
+    return certified_comparison(
+        params, f1d_paper_hz=np.array([r["f1d_hz"] for r in axial]),
+        f1d_converged_hz=np.array([r["f1d_fine_hz"] for r in axial]), options=options).to_dict()
 
 
 def certified_compare_text(block: dict[str, Any]) -> str:
