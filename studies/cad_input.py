@@ -62,21 +62,23 @@ def cad_gauge_z_mm(cad: CadSolid, params: ChiselParams) -> float:
     return length - below
 
 
-def check_cad_memory(cad: CadSolid, *, h_mm: float, bound_gb: float, order: int = 2) -> None:
-    """Refuse meshing ``cad`` at ``h_mm`` and a P``order`` solve above ``bound_gb``.
+def check_cad_memory(cad: CadSolid, *, h_mm: float, bound_gb: float,
+                     order: int | None = 2) -> None:
+    """Refuse meshing ``cad`` at ``h_mm`` (and a P``order`` solve; None: meshing only) above
+    ``bound_gb``.
 
     nodes ≈ k(h) · V / h³ with the B-rep volume V and the node densities k measured on the
     chisel (:data:`chisel.geometry.mesh.NODE_DENSITY`), as for the parametric solid.
     """
     from chisel.geometry.mesh import EDGES_PER_NODE, NODE_DENSITY, TETS_PER_NODE, MeshEstimate
-    from chisel.studies.guards import check_dofs_memory
+    from chisel.studies.guards import check_estimate_memory
 
     hs, ks = zip(*NODE_DENSITY, strict=True)
     nodes = float(np.interp(h_mm, hs, ks)) * cad.volume_mm3 / h_mm**3
     est = MeshEstimate(h_mm=h_mm, volume_mm3=cad.volume_mm3, nodes=int(nodes),
                        edges=int(EDGES_PER_NODE * nodes), tets=int(TETS_PER_NODE * nodes))
-    check_dofs_memory(est.dofs(order), order=order, bound_gb=bound_gb,
-                      what=f"--cad {cad.path} at --h-mm {h_mm:g} (~{est.nodes:.3g} nodes)")
+    check_estimate_memory(est, order=order, bound_gb=bound_gb,
+                          what=f"--cad {cad.path} at --h-mm {h_mm:g}")
 
 
 @dataclass(frozen=True, kw_only=True)

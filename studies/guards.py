@@ -13,8 +13,12 @@ from __future__ import annotations
 import argparse
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from chisel.geometry import ChiselParams
+
+if TYPE_CHECKING:
+    from chisel.geometry.mesh import MeshEstimate
 
 AVAILABLE_FRACTION = 0.5  #: share of the available memory one command may plan to use
 FALLBACK_GB = 4.0  #: the default bound where the available memory cannot be read [GB]
@@ -63,28 +67,37 @@ def _refuse(estimate_gb: float, bound_gb: float, detail: str, advice: str) -> No
                          f"--max-memory-gb {bound_gb:.3g} GB; not started ({advice})")
 
 
+def check_estimate_memory(est: MeshEstimate, *, order: int | None, bound_gb: float,
+                          what: str) -> None:
+    """Refuse making the mesh ``est`` (and, unless ``order`` is None, a P``order`` solve on it)
+    when the estimated peak memory exceeds ``bound_gb``."""
+    from chisel.studies.convergence3d import memory_estimate_gb
+
+    if order is None:
+        _refuse(est.meshing_gb, bound_gb,
+                f"{what} gives ~{est.nodes:.3g} nodes, {est.tets:.3g} tets, which", "raise --h-mm")
+        return
+    dofs = est.dofs(order)
+    _refuse(max(memory_estimate_gb(dofs, order), est.meshing_gb), bound_gb,
+            f"{what} gives ~{est.nodes:.3g} nodes, ~{dofs:.3g} P{order} DOFs, which",
+            "raise --h-mm")
+
+
 def check_mesh_memory(params: ChiselParams, *, h_mm: float, kind: str, bound_gb: float) -> None:
     """Refuse meshing ``kind`` at ``h_mm`` if its estimated peak memory exceeds the bound."""
     from chisel.geometry.mesh import estimate_mesh
 
-    est = estimate_mesh(params, h_mm=h_mm, kind=kind)
-    _refuse(est.meshing_gb, bound_gb,
-            f"--h-mm {h_mm:g} gives ~{est.nodes:.3g} nodes, {est.tets:.3g} tets, which",
-            "raise --h-mm")
+    check_estimate_memory(estimate_mesh(params, h_mm=h_mm, kind=kind), order=None,
+                          bound_gb=bound_gb, what=f"--h-mm {h_mm:g}")
 
 
 def check_solve_memory(params: ChiselParams, *, h_mm: float, kind: str, order: int,
                        bound_gb: float) -> None:
     """Refuse meshing and solving ``kind`` at ``h_mm`` with P``order`` above the bound."""
     from chisel.geometry.mesh import estimate_mesh
-    from chisel.studies.convergence3d import memory_estimate_gb
 
-    est = estimate_mesh(params, h_mm=h_mm, kind=kind)
-    dofs = est.dofs(order)
-    need = max(memory_estimate_gb(dofs, order), est.meshing_gb)
-    _refuse(need, bound_gb,
-            f"--h-mm {h_mm:g} gives ~{est.nodes:.3g} nodes, ~{dofs:.3g} P{order} DOFs, which",
-            "raise --h-mm")
+    check_estimate_memory(estimate_mesh(params, h_mm=h_mm, kind=kind), order=order,
+                          bound_gb=bound_gb, what=f"--h-mm {h_mm:g}")
 
 
 def check_dofs_memory(dofs: int, *, order: int, bound_gb: float, what: str) -> None:

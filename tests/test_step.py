@@ -215,3 +215,18 @@ def test_a_gauge_off_the_solid_is_refused_before_any_work(tmp_path, monkeypatch,
     assert main(argv) == 2
     assert words in capsys.readouterr().err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cyl.step"]
+
+
+@pytest.mark.parametrize("argv", [
+    ["modes", "--model", "3d", "--cad", "cyl.step"],
+    ["compare", "--cad", "cyl.step"],
+    ["mesh", "--cad", "cyl.step", "--out", "m.vtu"],
+    ["study", "--cad", "cyl.step", "--out", "out"],
+])
+def test_a_step_chisel_too_big_for_the_memory_bound_is_refused_from_its_own_volume(
+        tmp_path, monkeypatch, capsys, argv):
+    monkeypatch.chdir(tmp_path)
+    write(cylinder(200.0, 10.0), tmp_path / "cyl.step")
+    assert main([*argv, "--h-mm", "0.3", "--max-memory-gb", "1"]) == 2
+    assert "--cad cyl.step at --h-mm 0.3 gives ~1.35e+06 nodes" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cyl.step"]

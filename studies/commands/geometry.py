@@ -124,15 +124,18 @@ def run_mesh(args: argparse.Namespace, params: ChiselParams) -> int:
     check_request(h_mm=args.h_mm, kind=args.kind, mesher=args.mesher)
     _check_suffix("out", args.out)
     check_writable(args.out, option="--out")
-    check_mesh_memory(params, h_mm=args.h_mm, kind=args.kind,
-                      bound_gb=memory_bound(args.max_memory_gb))
     from chisel.geometry.mesh import mesh_report, mesh_solid
-    from chisel.studies.cad_input import mesh_cad
+    from chisel.studies.cad_input import check_cad_memory, mesh_cad
 
     cad = read_cad_args(args)
     if cad is not None and args.mesher != "pytetwild":
         raise ValueError("--cad meshes with --mesher pytetwild only (gmsh sizes curved faces "
                          "from the parametric shank)")
+    bound = memory_bound(args.max_memory_gb)
+    if cad is None:
+        check_mesh_memory(params, h_mm=args.h_mm, kind=args.kind, bound_gb=bound)
+    else:
+        check_cad_memory(cad, h_mm=args.h_mm, bound_gb=bound, order=None)
     if cad is None:
         mesh = mesh_solid(params, h_mm=args.h_mm, kind=args.kind, mesher=args.mesher,
                           cache_dir=args.cache_dir)

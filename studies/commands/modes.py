@@ -10,7 +10,7 @@ from typing import Any
 
 from chisel.geometry import ChiselParams
 from chisel.geometry.solids import DEFAULT_KIND
-from chisel.studies.cad_input import add_cad_options, read_cad_args
+from chisel.studies.cad_input import add_cad_options, check_cad_memory, read_cad_args
 from chisel.studies.commands import certified, default_of, options_from
 from chisel.studies.damping_law import add_damping_arguments, law_label
 from chisel.studies.damping_law import options_from_args as damping_options_from_args
@@ -141,6 +141,11 @@ def _run_cad_modes(args: argparse.Namespace, params: ChiselParams, cad: Any) -> 
         raise ValueError("--cad takes neither --mesh nor --elements: the rod's sections come "
                          "from the solid's profile (size them with --element-length-mm)")
     options = options_from(ModesOptions, args, _MODES_OPTIONS, model=args.model)
+    if options.model == "3d":
+        from chisel.geometry.mesh import DEFAULT_H_MM
+
+        check_cad_memory(cad, h_mm=options.h_mm or DEFAULT_H_MM,
+                         bound_gb=memory_bound(args.max_memory_gb))
     data = cad_modes(cad, params, options)
     if args.json:
         print_json(args, data)
@@ -263,10 +268,13 @@ def run_compare(args: argparse.Namespace, params: ChiselParams) -> int:
     from chisel.geometry.mesh import DEFAULT_H_MM
 
     certify = None if args.rtol is None else certified.compare_options(args)
-    check_solve_memory(params, h_mm=args.h_mm or DEFAULT_H_MM, kind=DEFAULT_KIND, order=2,
-                       bound_gb=memory_bound(args.max_memory_gb))
     cad = read_cad_args(args)
-    if cad is not None:
+    bound = memory_bound(args.max_memory_gb)
+    if cad is None:
+        check_solve_memory(params, h_mm=args.h_mm or DEFAULT_H_MM, kind=DEFAULT_KIND, order=2,
+                           bound_gb=bound)
+    else:
+        check_cad_memory(cad, h_mm=args.h_mm or DEFAULT_H_MM, bound_gb=bound)
         from chisel.studies.cad_input import cad_compare
 
         data = cad_compare(cad, params, h_mm=args.h_mm, n_axial=options.n_axial)
