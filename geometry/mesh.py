@@ -52,6 +52,10 @@ VOLUME_BOUND_REL = 0.03
 TESSELLATION_TOL_MM = 0.01  #: chord tolerance of the surface handed to pytetwild [mm]
 TESSELLATION_ANGLE_RAD = 0.1  #: angular tolerance of that tessellation [rad]
 PYTETWILD_EPSILON = 1e-3  #: pytetwild envelope, relative to the bounding-box diagonal
+#: pytetwild's output varies from run to run (its threads): about one mesh in 20-50 of the
+#: chisel's solids came back with a non-manifold boundary edge, and a new run was sound. A mesh
+#: that fails :func:`check_mesh` is remade, at most this many times in all.
+PYTETWILD_ATTEMPTS = 3
 _MERGE_DECIMALS = 6  #: tessellation vertices equal to 1e-6 mm are one vertex
 
 
@@ -156,6 +160,18 @@ def mesh_shape(shape: Any, ends: EndPlanes, *, h_mm: float, label: str,
     read from STEP); ``label`` names the solid in ``info`` and in messages.
     """
     mesher = "pytetwild" if tets is None else "gmsh"
+    attempts = PYTETWILD_ATTEMPTS if tets is None else 1
+    for attempt in range(1, attempts):
+        try:
+            return _checked_mesh(shape, ends, h_mm=h_mm, label=label, mesher=mesher, tets=tets)
+        except MeshError as error:
+            log.warning("%s; meshing again (attempt %d of %d)", error, attempt + 1, attempts)
+    return _checked_mesh(shape, ends, h_mm=h_mm, label=label, mesher=mesher, tets=tets)
+
+
+def _checked_mesh(shape: Any, ends: EndPlanes, *, h_mm: float, label: str, mesher: str,
+                  tets: Callable[[Any], tuple] | None) -> TetMesh:
+    """One run of the mesher on ``shape``, tagged and checked by :func:`check_mesh`."""
     log.info("meshing %s with %s at h = %g mm", label, mesher, h_mm)
     start = time.perf_counter()
     if tets is None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
@@ -20,6 +21,8 @@ from chisel.geometry import (
     si,
     volume_m3,
 )
+from chisel.geometry import mesh as mesh_module
+from chisel.geometry.tetmesh import tet_volumes
 
 
 def test_default_sections_match_the_paper_description(chisel):
@@ -130,3 +133,40 @@ def test_config_file_and_overrides(tmp_path):
 
 def test_nominal_profile_volume_matches_sections(chisel):
     assert nominal_profile(chisel).length == pytest.approx(chisel.total_length_mm * 1e-3)
+
+
+@dataclass(frozen=True)
+class _Ends:
+    total_length_mm: float = 40.0
+    clamp_length_mm: float = 0.0
+
+
+def _flaky(real, bad_runs):
+    """``_pytetwild_tets`` whose first ``bad_runs`` results have one tet turned inside out."""
+    calls = []
+
+    def tets(shape, ends, *, h_mm):
+        points, cells, tags, info = real(shape, ends, h_mm=h_mm)
+        calls.append(h_mm)
+        if len(calls) <= bad_runs:
+            cells = cells.copy()
+            cells[0, [0, 1]] = cells[0, [1, 0]]
+        return points, cells, tags, info
+    return tets, calls
+
+
+@pytest.mark.parametrize("bad_runs", [1, mesh_module.PYTETWILD_ATTEMPTS])
+def test_a_pytetwild_mesh_that_fails_its_check_is_remade(monkeypatch, bad_runs):
+    import cadquery as cq
+
+    tets, calls = _flaky(mesh_module._pytetwild_tets, bad_runs)
+    monkeypatch.setattr(mesh_module, "_pytetwild_tets", tets)
+    shape = cq.Workplane().box(8.0, 8.0, 40.0).translate((0.0, 0.0, 20.0)).val()
+    if bad_runs < mesh_module.PYTETWILD_ATTEMPTS:
+        mesh = mesh_module.mesh_shape(shape, _Ends(), h_mm=6.0, label="bar")
+        assert np.all(tet_volumes(mesh.points_mm, mesh.tets) > 0)
+        assert len(calls) == bad_runs + 1
+    else:
+        with pytest.raises(mesh_module.MeshError, match="1 inverted or flat tets"):
+            mesh_module.mesh_shape(shape, _Ends(), h_mm=6.0, label="bar")
+        assert len(calls) == mesh_module.PYTETWILD_ATTEMPTS
