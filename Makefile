@@ -16,9 +16,11 @@ install: $(STAMP)
 study: $(STAMP)
 	$(BIN)/chisel study --out out
 
+# Test modules run on TEST_WORKERS pytest-xdist processes (0: all in this one); see tests/conftest.py.
+TEST_WORKERS ?= 2
 test: $(STAMP)
 	$(BIN)/ruff check .
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadgroup
 
 bench: $(STAMP)
 	for f in benchmarks/bench_*.py; do $(BIN)/python $$f || exit 1; done

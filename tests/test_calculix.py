@@ -64,11 +64,10 @@ def test_p2_matches_c3d10_on_a_prism(tmp_path):
 
 @needs_ccx
 @pytest.mark.slow
-def test_p2_matches_c3d10_on_the_chisel(chisel, tmp_path):
-    from chisel.geometry.mesh import mesh_solid
-
-    mesh = mesh_solid(chisel, h_mm=8.0, cache_dir=tmp_path / "cache")
-    _agree(mesh, Material.from_params(chisel), tmp_path, n_axial=2)
+def test_p2_matches_c3d10_on_the_chisel(chisel, nominal_mesh, tmp_path):
+    """On the nominal chisel's gmsh mesh: seconds, where the drawing's pytetwild mesh took a
+    minute for the same check (same mesh, material and clamp in both solvers)."""
+    _agree(nominal_mesh, Material.from_params(chisel), tmp_path, n_axial=2)
 
 
 @needs_ccx

@@ -65,12 +65,12 @@ def test_bad_export_input_exits_2_and_writes_nothing(tmp_path, capsys, argv, mon
 
 @needs_ccx
 @pytest.mark.slow
-def test_ccx_runs_the_export_unchanged_and_gives_our_frequencies(chisel, tmp_path, capsys):
+def test_ccx_runs_the_export_unchanged_and_gives_our_frequencies(chisel, nominal_mesh, tmp_path,
+                                                                 capsys):
     from chisel.fem3d.modal import solve_modes
-    from chisel.geometry.mesh import mesh_solid
     from chisel.geometry.tetmesh import read_vtu
 
-    vtu = mesh_solid(chisel, h_mm=6.0, cache_dir=tmp_path / "cache").write_vtu(tmp_path / "m.vtu")
+    vtu = nominal_mesh.write_vtu(tmp_path / "m.vtu")
     inp = tmp_path / "job" / "chisel.inp"
     inp.parent.mkdir()
     assert main(["export", "--format", "inp", "--mesh", str(vtu), "--order", "2",
