@@ -32,10 +32,12 @@ def _distributed(config: pytest.Config) -> bool:
 
 
 def pytest_configure(config: pytest.Config) -> None:
-    """One BLAS/OpenMP/MKL thread per xdist worker (a value already set is kept)."""
+    """One BLAS/OpenMP/MKL thread per xdist worker (a value already set is kept); the groups
+    handed out in collection order (xdist would sort them by their number of tests)."""
     if _distributed(config):
         for name, value in WORKER_THREADS.items():
             os.environ.setdefault(name, value)
+        config.option.loadscopereorder = False
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
