@@ -199,6 +199,33 @@ def test_bad_rtol_requests_exit_2_before_any_work(argv, capsys):
     assert "rtol" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize(("argv", "rtol"), [
+    (["compare"], "study"),  # certified by default, at the study's request
+    (["compare", "--rtol", "2e-4"], 2e-4),
+    (["compare", "--no-certify"], None),
+    (["compare", "--cad", "chisel.step"], None),  # the certified path meshes the built-in solid
+])
+def test_compare_certifies_by_default(argv, rtol):
+    from chisel.studies.cli import build_parser
+    from chisel.studies.commands.certified import compare_options
+    from chisel.studies.study import STUDY_RTOL
+
+    options = compare_options(build_parser().parse_args(argv))
+    if rtol is None:
+        assert options is None
+    else:
+        assert options.rtol == (STUDY_RTOL if rtol == "study" else rtol)
+
+
+@pytest.mark.parametrize("argv", [["compare", "--rtol", "1e-4", "--no-certify"],
+                                  ["compare", "--rtol", "1e-4", "--cad", "chisel.step"]])
+def test_compare_refuses_an_rtol_it_cannot_honour(argv, capsys):
+    from chisel.studies.cli import main
+
+    assert main(argv) == 2
+    assert "--rtol certifies the built-in solid" in capsys.readouterr().err
+
+
 def test_gap_sign_is_resolved_only_when_the_interval_excludes_zero():
     from chisel.studies.certify3d import CertifiedFrequencies, certified_gaps
 

@@ -78,13 +78,24 @@ def run_certified(args: argparse.Namespace, params: ChiselParams) -> int:
 
 
 def compare_options(args: argparse.Namespace) -> Any:
-    """The :class:`CertifyOptions` of ``chisel compare --rtol`` (raises ``ValueError`` on bad
-    input: the certified path meshes the built-in solid, so not with ``--cad``)."""
-    from chisel.studies.certify3d import CertifyOptions
+    """The :class:`CertifyOptions` of ``chisel compare``, or None when it does not certify.
 
-    if getattr(args, "cad", None) is not None:
-        raise ValueError("--rtol certifies the built-in solid: it cannot be combined with --cad")
-    return CertifyOptions(rtol=args.rtol, n_axial=args.n_axial or CertifyOptions().n_axial,
+    ``compare`` certifies by default, at ``--rtol`` or else the study's request
+    (:data:`chisel.studies.study.STUDY_RTOL`); not with ``--no-certify``, and not on a ``--cad``
+    solid (the certified path meshes the built-in solid), where an explicit ``--rtol`` is an
+    error. Raises ``ValueError`` on bad input, before any work.
+    """
+    from chisel.studies.certify3d import CertifyOptions
+    from chisel.studies.study import STUDY_RTOL
+
+    explicit = args.rtol is not None
+    if args.no_certify or getattr(args, "cad", None) is not None:
+        if explicit:
+            raise ValueError("--rtol certifies the built-in solid: it cannot be combined with "
+                             + ("--no-certify" if args.no_certify else "--cad"))
+        return None
+    return CertifyOptions(rtol=args.rtol if explicit else STUDY_RTOL,
+                          n_axial=args.n_axial or CertifyOptions().n_axial,
                           max_memory_gb=args.max_memory_gb or CertifyOptions().max_memory_gb,
                           max_levels=args.max_levels)
 

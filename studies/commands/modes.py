@@ -22,6 +22,7 @@ from chisel.studies.modes import (
     solid_modes_result,
 )
 from chisel.studies.output import check_writable, format_table, print_json
+from chisel.studies.study import STUDY_RTOL
 
 log = logging.getLogger(__name__)
 
@@ -70,6 +71,10 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
     add_damping_arguments(c)
     add_memory_option(c)
     certified.add_arguments(c)
+    c.add_argument("--no-certify", action="store_true",
+                   help="skip the certified 3D frequencies (by default compare refines graded "
+                        f"meshes until every axial error bar is below --rtol, default "
+                        f"{STUDY_RTOL:g})")
     add_cad_options(c)
     c.set_defaults(func=run_compare)
 
@@ -267,7 +272,7 @@ def run_compare(args: argparse.Namespace, params: ChiselParams) -> int:
     damping = damping_options_from_args(args)
     from chisel.geometry.mesh import DEFAULT_H_MM
 
-    certify = None if args.rtol is None else certified.compare_options(args)
+    certify = certified.compare_options(args)
     cad = read_cad_args(args)
     bound = memory_bound(args.max_memory_gb)
     if cad is None:
