@@ -13,7 +13,7 @@
    the same mesh (by index: same mesh, same spectrum to 1e-4). The ratio ours / ccx of the
    wall times is printed beside both.
 
-Every solve runs in a fresh process. The machine is shared (2 cores, 5 engineers): the load
+Every solve runs in a fresh process. The machine may be shared: the load
 average is printed before and after; run with ``--repeat 3`` for medians and read the times
 with that caveat. The targets are printed beside the figures.
 
@@ -93,7 +93,7 @@ def child_ccx_uniform(h_mm: float, cache: str) -> dict:
 def _load(when: str) -> str:
     one, five, _ = os.getloadavg()
     return (f"machine load {when}: {one:.1f} (1 min), {five:.1f} (5 min) on "
-            f"{os.cpu_count()} cores, shared with 4 other engineers: times are indicative")
+            f"{os.cpu_count()} cores: above about 0, other work makes the times indicative")
 
 
 def _spawn(*args: str) -> dict:

@@ -91,9 +91,9 @@ def report(name: str, spec, repeat: int, root: Path) -> None:
     med = {w: {k: statistics.median(r[k] for r in runs) for k in runs[0]}
            for w, runs in rows.items()}
     s, p = med[0], med[2]
-    print(f"\n{name}: {s['cases']:.0f} designs, median of {repeat} (a 2-core machine shared "
-          f"with 4 other engineers; load average {load:.1f} before, "
-          f"{os.getloadavg()[0]:.1f} after)")
+    print(f"\n{name}: {s['cases']:.0f} designs, median of {repeat} ({os.cpu_count()} cores; "
+          f"load average {load:.1f} before, {os.getloadavg()[0]:.1f} after: other work on the "
+          f"machine slows the 2 workers first)")
     print(f"{'':28}{'serial':>12}{'2 workers':>12}{'ratio':>10}")
     print(f"{'wall [s]':28}{s['wall']:12.1f}{p['wall']:12.1f}{s['wall'] / p['wall']:10.2f}")
     print(f"{'designs / s':28}{s['cases'] / s['wall']:12.1f}{p['cases'] / p['wall']:12.1f}")
