@@ -70,7 +70,9 @@ class StudyOptions:
     conv_levels: int = 2  #: 3D refinement levels (P2; P1 gets one more)
     base_h_mm: tuple[float, ...] = (6.0, 4.5, 3.0)  #: geometry sweep base sizes [mm]
     budget: bool = True  #: error budget on the simpler solids
-    max_memory_gb: float = 6.0  #: per-solve memory bound of the 3D sweeps [GB]
+    #: per-solve memory bound of the 3D sweeps [GB]: the drawing's P2 sweep needs ~7 GB at its
+    #: second level (base h = 6 mm, ~600k DOFs), and a study needs two levels
+    max_memory_gb: float = 8.0
     gif: bool = True  #: animate the first axial mode
     mesh_cache: str | None = None  #: mesh cache directory (None: the mesher's default)
     damping: DampingLawOptions = field(default_factory=DampingLawOptions)  #: the damping law

@@ -55,6 +55,11 @@ def run(args: argparse.Namespace, params: ChiselParams) -> int:
                                   **{k: v for k, v in values.items() if v is not None})
     cad = read_cad_args(args)
     bound = memory_bound(args.max_memory_gb)
+    if not options.quick and options.max_memory_gb > bound:
+        raise ValueError(f"the study's 3D sweeps plan up to {options.max_memory_gb:g} GB per "
+                         f"solve, more than the {bound:.3g} GB this machine allows (half its "
+                         "available memory); pass --max-memory-gb (fewer sweep levels) or "
+                         "--quick")
     if cad is None:
         check_solve_memory(params, h_mm=options.h_mm, kind=DEFAULT_KIND, order=2,
                            bound_gb=bound)
