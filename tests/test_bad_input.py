@@ -235,3 +235,13 @@ def test_an_opencascade_failure_names_the_parameters():
     with pytest.raises(ValueError, match=r"cannot build the nominal solid with "
                                          r"\{'tip_end_area_mm2': 1e-06\}.*StdFail_NotDone"):
         build_solid(unchecked, "nominal")
+
+
+def test_a_full_study_the_machine_cannot_hold_is_refused_before_any_work(tmp_path, monkeypatch,
+                                                                        capsys):
+    from chisel.studies import guards
+
+    monkeypatch.setattr(guards, "default_max_memory_gb", lambda: 3.0)  # a 6 GB-free machine
+    assert main(["study", "--out", str(tmp_path / "out")]) == 2
+    assert "plan up to 8 GB per solve, more than the 3 GB" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
