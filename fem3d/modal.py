@@ -52,8 +52,10 @@ from numpy.typing import NDArray
 log = logging.getLogger(__name__)
 
 #: Largest accepted relative residual ‖Kx − ω²Mx‖/‖Kx‖. ARPACK at tol=0 with a direct
-#: factorization gives ~1e-10; 1e-6 still means ω² is right to ~1e-12 (quadratic in the error).
-RESIDUAL_MAX = 1e-6
+#: factorization gives ~1e-10 at 100k DOFs, but the lowest (bending, 60-90 Hz) mode of the
+#: drawing chisel reached 1.0-1.1e-6 at 460-540k DOFs (its ‖Kx‖ is small); 1e-5 still means
+#: ω² is right to ~1e-10 (quadratic in the error), far below any discretisation error here.
+RESIDUAL_MAX = 1e-5
 #: Largest accepted |ΦᵀMΦ − I|: Lanczos keeps orthogonality to ~1e-12 at these sizes.
 ORTHOGONALITY_MAX = 1e-8
 #: A free–free mode with ω² below this fraction of the largest computed ω² is rigid: rigid
