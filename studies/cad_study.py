@@ -25,11 +25,13 @@ from __future__ import annotations
 
 import logging
 import time
+from collections.abc import Iterator
 from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from chisel.fem1d import Rod
 from chisel.geometry import ChiselParams
 from chisel.geometry.slicing import SlicedProfile
 from chisel.geometry.step import CadSolid
@@ -70,28 +72,21 @@ def cad_profile(cad: CadSolid, params: ChiselParams) -> CadProfile:
 def rod_convergence(sliced: SlicedProfile, params: ChiselParams, *, gauge_z_mm: float,
                     levels: int, n_modes: int) -> ConvergenceResult:
     """The sliced rod with elements of :data:`COARSE_ELEMENT_MM` / 2^k, k = 0 … levels−1."""
-    from chisel.fem1d import rod_modes
     from chisel.fem1d.sliced import sliced_rod
-    from chisel.studies.convergence import ORDER_1D, analyse
+    from chisel.studies.convergence import rod_sequence_convergence
 
-    freqs, dofs, hs, labels = [], [], [], []
-    for k in range(levels):
-        size = COARSE_ELEMENT_MM / 2**k
-        rod = sliced_rod(sliced, youngs_modulus=params.youngs_modulus_pa,
-                         density=params.density_kg_m3, element_length=size * 1e-3,
-                         gauge=gauge_z_mm * 1e-3)
-        if n_modes > rod.n_dofs:
-            raise ValueError(f"n_axial must be <= {rod.n_dofs} (the coarsest rod), got {n_modes}")
-        freqs.append(rod_modes(rod, n_modes).frequencies_hz)
-        dofs.append(rod.n_dofs)
-        hs.append(float(rod.lengths.max()))
-        labels.append(f"{size:g} mm ({len(rod.lengths)} el.)")
-        log.info("level %d/%d: %d elements", k + 1, levels, len(rod.lengths),
-                 extra={"progress": ("1D convergence", k + 1, levels)})
-    return analyse(model="1d", level_labels=labels, dofs=dofs, h=hs,
-                   frequencies_hz=np.array(freqs), theory_order=ORDER_1D,
-                   notes=("elements of at most the stated length on every section found on "
-                          "the sliced profile (no element straddles an area jump)",))
+    def rods() -> Iterator[tuple[str, Rod]]:
+        for k in range(levels):
+            size = COARSE_ELEMENT_MM / 2**k
+            rod = sliced_rod(sliced, youngs_modulus=params.youngs_modulus_pa,
+                             density=params.density_kg_m3, element_length=size * 1e-3,
+                             gauge=gauge_z_mm * 1e-3)
+            yield f"{size:g} mm ({len(rod.lengths)} el.)", rod
+
+    return rod_sequence_convergence(
+        rods(), levels=levels, n_modes=n_modes, option="n_axial",
+        notes=("elements of at most the stated length on every section found on the sliced "
+               "profile (no element straddles an area jump)",))
 
 
 def _compare(cad: CadSolid, profile: CadProfile, coarse_hz: NDArray, params: ChiselParams,

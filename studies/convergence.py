@@ -30,11 +30,11 @@ from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from chisel.fem1d import PAPER_ELEMENTS, chisel_rod, rod_modes
+from chisel.fem1d import PAPER_ELEMENTS, Rod, chisel_rod, rod_modes
 from chisel.geometry import ChiselParams
 from numpy.typing import NDArray
 
@@ -216,26 +216,37 @@ def convergence_1d(
         raise ValueError(f"levels must be >= 3 (an observed order needs three), got {levels}")
     if n_modes < 1:
         raise ValueError(f"n_modes must be >= 1, got {n_modes}")
-    freqs, dofs, hs, labels = [], [], [], []
-    for k in range(levels):
-        counts = [n * 2**k for n in base]
-        rod = chisel_rod(params, elements_per_section=counts)
-        if n_modes > rod.n_dofs:
-            raise ValueError(f"n_modes must be <= {rod.n_dofs} (the coarsest rod), got {n_modes}")
-        freqs.append(rod_modes(rod, n_modes).frequencies_hz)
-        dofs.append(rod.n_dofs)
-        hs.append(float(rod.lengths.max()))
-        labels.append(f"x{2**k} ({sum(counts)} el.)")
-        log.info("level %d/%d: %d elements", k + 1, levels, sum(counts),
-                 extra={"progress": ("1D convergence", k + 1, levels)})
+    def rods() -> Iterator[tuple[str, Rod]]:
+        for k in range(levels):
+            counts = [n * 2**k for n in base]
+            yield f"x{2**k} ({sum(counts)} el.)", chisel_rod(params, elements_per_section=counts)
+
     paper = "/".join(map(str, base))
-    return analyse(
-        model="1d", level_labels=labels, dofs=dofs, h=hs, frequencies_hz=np.array(freqs),
-        theory_order=ORDER_1D,
+    return rod_sequence_convergence(
+        rods(), levels=levels, n_modes=n_modes, option="n_modes",
         notes=(f"level 0 is the paper's {sum(base)}-element rod ({paper} per section); its "
                "relative error against the extrapolated value is inside every 1D-vs-3D "
                "comparison made with it",),
     )
+
+
+def rod_sequence_convergence(rods: Iterable[tuple[str, Rod]], *, levels: int, n_modes: int,
+                             option: str, notes: tuple[str, ...]) -> ConvergenceResult:
+    """The lowest ``n_modes`` of each (label, rod) of a refinement sequence, coarsest first,
+    analysed by :func:`analyse` (``option`` names ``n_modes`` in the error of a rod too small).
+    """
+    freqs, dofs, hs, labels = [], [], [], []
+    for k, (label, rod) in enumerate(rods):
+        if n_modes > rod.n_dofs:
+            raise ValueError(f"{option} must be <= {rod.n_dofs} (the coarsest rod), got {n_modes}")
+        freqs.append(rod_modes(rod, n_modes).frequencies_hz)
+        dofs.append(rod.n_dofs)
+        hs.append(float(rod.lengths.max()))
+        labels.append(label)
+        log.info("level %d/%d: %d elements", k + 1, levels, len(rod.lengths),
+                 extra={"progress": ("1D convergence", k + 1, levels)})
+    return analyse(model="1d", level_labels=labels, dofs=dofs, h=hs,
+                   frequencies_hz=np.array(freqs), theory_order=ORDER_1D, notes=notes)
 
 
 def error_figure(results: Sequence[ConvergenceResult], *, title: str):

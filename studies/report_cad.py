@@ -22,6 +22,7 @@ from chisel.studies.report_markdown import (
     num,
     pct,
     sci,
+    solve_sentence,
     table,
 )
 
@@ -65,13 +66,9 @@ def _comparison_section(r: Any) -> list[str]:
     rows = [[a.mode, num(a.f1d_coarse_hz), num(a.f1d_hz), num(a.f3d_hz), pct(a.rel_diff),
              num(a.mac, 4), a.mode_index_3d] for a in c.axial]
     worst = max(c.axial, key=lambda a: abs(a.rel_diff))
-    m = c.mesh
     return [
         "## How close is the 1D model to 3D?",
-        f"3D: P{m.order} tetrahedra, {m.nodes} nodes, {m.dofs} DOFs, mesh size {num(m.h_mm)} "
-        f"mm; every mode below {num(c.cutoff_hz, 0)} Hz was found ({c.modes_below_cutoff} "
-        "modes, checked by the inertia count), and the axial ones picked by their axial "
-        "kinetic energy.",
+        solve_sentence(c),
         table(["mode", f"1D coarse rod, {coarse} [Hz]", "1D converged [Hz]", "3D [Hz]",
                "3D vs converged 1D", "MAC", "3D mode no."], rows),
         f"The converged rod has this chisel's own sliced areas, so what it misses against 3D, "

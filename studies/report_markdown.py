@@ -47,6 +47,15 @@ def table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
     return "\n".join(lines)
 
 
+def solve_sentence(c: Any) -> str:
+    """How the 3D modes of a comparison ``c`` were found (mesh, cutoff, inertia count)."""
+    m = c.mesh
+    return (f"3D: P{m.order} tetrahedra, {m.nodes} nodes, {m.dofs} DOFs, mesh size "
+            f"{num(m.h_mm)} mm; every mode below {num(c.cutoff_hz, 0)} Hz was found "
+            f"({c.modes_below_cutoff} modes, checked by the inertia count), and the axial ones "
+            "picked by their axial kinetic energy.")
+
+
 def _comparison_section(r: Any) -> list[str]:
     c, t1 = r.compare, PAPER["table1_hz"]
     rows = [[a.mode, num(t1[i], 0), num(a.f1d_hz), num(a.f1d_fine_hz), num(a.f3d_hz),
@@ -54,13 +63,9 @@ def _comparison_section(r: Any) -> list[str]:
             for i, a in enumerate(c.axial)]
     worst = max(c.axial, key=lambda a: abs(a.rel_diff))
     fine = max(c.axial, key=lambda a: abs(a.rel_diff_fine))
-    m = c.mesh
     return [
         "## How close is the 1D model to 3D?",
-        f"3D: P{m.order} tetrahedra, {m.nodes} nodes, {m.dofs} DOFs, mesh size "
-        f"{num(m.h_mm)} mm; every mode below {num(c.cutoff_hz, 0)} Hz was found "
-        f"({c.modes_below_cutoff} modes, checked by the inertia count), and the axial ones "
-        "picked by their axial kinetic energy.",
+        solve_sentence(c),
         table(["mode", "paper Table 1 [Hz]", "1D, paper's rod [Hz]", "1D converged [Hz]",
                "3D [Hz]", "3D vs paper's rod", "3D vs converged 1D", "MAC", "3D mode no."],
               rows),
