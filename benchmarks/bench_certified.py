@@ -5,7 +5,10 @@
    with the meshes cached. Prints every level (h, DOFs, times), each mode's frequency, error
    bar and order, the wall time and the peak resident memory (``VmHWM``).
 2. ``ccx same mesh``: CalculiX C3D10 (2 threads) on the finest level's curved mesh (its own
-   mid-edge nodes), for the peak-memory comparison and as a solver check.
+   mid-edge nodes), asked for as many modes as our solve computed there, for the peak-memory
+   comparison and as a solver check. With ``--fine N`` also on N graded meshes finer than
+   our finest (h/√2, h/2, ...): an independent solver on a much finer mesh, printed against
+   the certified intervals.
 3. ``time to accuracy``: CalculiX C3D10 (2 threads) on uniform (ungraded, curved) gmsh
    meshes h = 6, 6/√2, ...
    until its four axial frequencies move by ≤ ``--stop`` (0.05 %) between sizes (or the next
@@ -65,29 +68,23 @@ def _ccx(m, n_modes: int) -> dict:
             "frequencies_hz": run.frequencies_hz.tolist()}
 
 
-def child_ccx_graded(h_mm: float, cache: str, n_modes: int) -> dict:
-    """CalculiX on the curved graded mesh of size ``h_mm``."""
-    from chisel.fem3d.mesh import skfem_mesh
-    from chisel.geometry import ChiselParams
-    from chisel.geometry.graded_mesh import graded_mesh
-
-    return _ccx(skfem_mesh(graded_mesh(ChiselParams(), h_mm=h_mm, cache_dir=cache)), n_modes)
-
-
-def child_ccx_uniform(h_mm: float, cache: str) -> dict:
-    """Our classification, then CalculiX, on the ungraded curved gmsh mesh of ``h_mm``."""
+def child_ccx(h_mm: float, graded: bool, cache: str) -> dict:
+    """Our classification, then CalculiX for as many modes, on the curved gmsh mesh of
+    ``h_mm`` (graded like ours, or uniform); its axial modes are ours by index (same mesh)."""
     from chisel.fem3d.axial import find_axial_modes
     from chisel.fem3d.forms import Material
     from chisel.fem3d.mesh import skfem_mesh
     from chisel.geometry import ChiselParams
-    from chisel.geometry.graded_mesh import graded_mesh
+    from chisel.geometry.graded_mesh import Grading, graded_mesh
 
     p = ChiselParams()
-    m = skfem_mesh(graded_mesh(p, h_mm=h_mm, grading=None, cache_dir=cache))
+    m = skfem_mesh(graded_mesh(p, h_mm=h_mm, grading=Grading() if graded else None,
+                               cache_dir=cache))
     found = find_axial_modes(m, Material.from_params(p))
     run = _ccx(m, len(found.frequencies_hz))
     axial = [run["frequencies_hz"][k] for k in found.axial]
-    return run | {"axial_hz": axial, "dofs": found.n_dofs}
+    return run | {"axial_hz": axial, "dofs": found.n_dofs, "ours_hz":
+                  found.axial_frequencies_hz.tolist(), "h_mm": h_mm}
 
 
 def _load(when: str) -> str:
@@ -110,12 +107,12 @@ def _median(repeat: int, *args: str) -> dict:
     return out
 
 
-def ccx_to_accuracy(cache: str, stop: float, max_dofs: int, repeat: int) -> list[dict]:
+def ccx_to_accuracy(cache: str, stop: float, max_dofs: int) -> list[dict]:
     """CalculiX on uniform meshes until the four frequencies move by ≤ ``stop``."""
     rows: list[dict] = []
     h = 6.0
     while True:
-        rows.append(_median(repeat, "ccx_uniform", str(h), cache) | {"h_mm": h})
+        rows.append(_spawn("ccx", str(h), "uniform", cache))
         if len(rows) >= 2:
             change = max(abs(a / b - 1) for a, b in zip(rows[-1]["axial_hz"],
                                                           rows[-2]["axial_hz"], strict=True))
@@ -147,14 +144,26 @@ def report_ours(ours: dict) -> str:
 
 
 def report_same(ours: dict, same: dict) -> str:
-    """CalculiX on our finest mesh."""
-    near = [min(same["frequencies_hz"], key=lambda x, f=f: abs(x - f))
-            for f in ours["frequencies_hz"]]
-    return (f"ccx C3D10 on the finest mesh: {same['wall_s']:.1f} s, peak "
-                 f"{same['peak_mb']:.0f} MB; ours/ccx memory "
-                 f"{ours['peak_mb'] / same['peak_mb']:.2f} (target <= 1); axial rel. diff "
-            + " ".join(f"{c / f - 1:+.1e}" for c, f in zip(near, ours["levels"][-1]["axial_hz"],
+    """CalculiX on our finest mesh, as many modes as ours computed."""
+    return (f"ccx C3D10 on the finest mesh ({len(same['frequencies_hz'])} modes, as ours): "
+            f"{same['wall_s']:.1f} s, peak {same['peak_mb']:.0f} MB; ours/ccx memory "
+            f"{ours['peak_mb'] / same['peak_mb']:.2f} (target <= 1); axial rel. diff "
+            + " ".join(f"{c / f - 1:+.1e}" for c, f in zip(same["axial_hz"], same["ours_hz"],
                                                             strict=True)))
+
+
+def report_fine(ours: dict, fine: list[dict]) -> str:
+    """CalculiX on graded meshes finer than our finest, against the certified intervals."""
+    lines = ["ccx C3D10 on finer graded meshes, against the certified f ± ε:"]
+    for r in fine:
+        cells = []
+        for c, f, e in zip(r["axial_hz"], ours["frequencies_hz"], ours["errors_hz"],
+                           strict=True):
+            where = "inside" if abs(c - f) <= e else "OUTSIDE"
+            cells.append(f"{c:.2f} ({(c - f) / e:+.2f} ε, {where})")
+        lines.append(f"  h {r['h_mm']:.3g} mm, {r['dofs']} dofs, {r['wall_s']:.1f} s, "
+                     f"{r['peak_mb']:.0f} MB: " + "; ".join(cells))
+    return "\n".join(lines)
 
 
 def report_uniform(ours: dict, uniform: list[dict]) -> str:
@@ -180,7 +189,10 @@ def main() -> None:
                         help="skip the CalculiX uniform sequence (the long part)")
     parser.add_argument("--stop", type=float, default=5e-4, help="ccx convergence criterion")
     parser.add_argument("--max-dofs", type=int, default=250_000)
-    parser.add_argument("--repeat", type=int, default=1)
+    parser.add_argument("--repeat", type=int, default=1,
+                        help="runs of ours (median); each CalculiX run is made once")
+    parser.add_argument("--fine", type=int, default=0,
+                        help="CalculiX on this many graded meshes finer than our finest")
     parser.add_argument("--cache", default=None,
                         help="mesh cache, assumed warm (default: a fresh one, warmed first)")
     parser.add_argument("--child", nargs="+", help=argparse.SUPPRESS)
@@ -188,8 +200,7 @@ def main() -> None:
     if args.child:
         kind, *rest = args.child
         data = {"ours": lambda: child_ours(float(rest[0]), rest[1]),
-                "ccx_graded": lambda: child_ccx_graded(float(rest[0]), rest[1], int(rest[2])),
-                "ccx_uniform": lambda: child_ccx_uniform(float(rest[0]), rest[1])}[kind]()
+                "ccx": lambda: child_ccx(float(rest[0]), rest[1] == "graded", rest[2])}[kind]()
         print(json.dumps(data))
         return
     cache = args.cache or tempfile.mkdtemp(prefix="bench_certified_cache_")
@@ -198,10 +209,14 @@ def main() -> None:
     print(_load("before"), flush=True)
     ours = _median(args.repeat, "ours", str(args.rtol), cache)
     print(report_ours(ours), flush=True)
-    same = _spawn("ccx_graded", str(ours["levels"][-1]["h_mm"]), cache, "60")
-    print(report_same(ours, same), flush=True)
+    finest = ours["levels"][-1]["h_mm"]
+    print(report_same(ours, _spawn("ccx", str(finest), "graded", cache)), flush=True)
+    if args.fine:
+        fine = [_spawn("ccx", str(finest / math.sqrt(2.0) ** j), "graded", cache)
+                for j in range(1, args.fine + 1)]
+        print(report_fine(ours, fine), flush=True)
     if not args.skip_uniform:
-        uniform = ccx_to_accuracy(cache, args.stop, args.max_dofs, args.repeat)
+        uniform = ccx_to_accuracy(cache, args.stop, args.max_dofs)
         print(report_uniform(ours, uniform), flush=True)
     print(_load("after"), flush=True)
 

@@ -44,7 +44,7 @@ log = logging.getLogger(__name__)
 #: edges of about h keep the chisel's volume error below 1e-4 at h <= 4 mm (tested).
 CURVED_ELEMENTS_PER_H = 1.0
 CURVED_MIN_CIRCLE = 8
-GRADED_FORMAT = 2  #: bump when the graded/quadratic mesh layout changes (cache key)
+GRADED_FORMAT = 3  #: bump when the graded/quadratic mesh layout changes (cache key)
 #: A mid-edge node farther than this fraction of its edge's length from the chord midpoint
 #: (a 90° arc is at 0.21) is put back on the chord: such edges span a face far more curved
 #: than the mesh (the drawing blade's corners, radii down to ~0.02 mm, a few dozen edges).
@@ -371,14 +371,14 @@ def build_graded_mesh(p: ChiselParams, *, h_mm: float, kind: str = DEFAULT_KIND,
         points, tets, tags, straightened = _quadratic(points, tets, tags)
         info |= {"quadratic_vertices": int(tets.max()) + 1, "straightened_edges": straightened}
     info |= {"mesher": "gmsh", "kind": kind, "h_mm": float(h_mm),
-             "seconds": time.perf_counter() - start,
+             "seconds": time.perf_counter() - start, "cad_volume_mm3": shape.Volume(),
              "options": graded_options(h_mm, grading, order)}
     mesh = TetMesh(points_mm=points, tets=tets, tags=tags, gauge_mm=np.full(3, np.nan),
                    info=info)
     if order == 2:
         mesh = unfolded(mesh)
     curved = quadratic_volume_mm3(mesh) if order == 2 else None
-    check_mesh(mesh, cad_volume_mm3=shape.Volume(), mesh_volume_mm3=curved)
+    check_mesh(mesh, cad_volume_mm3=info["cad_volume_mm3"], mesh_volume_mm3=curved)
     log.info("graded gmsh P%d geometry at h = %g mm: %d nodes, %d tets in %.1f s", order, h_mm,
              mesh.n_points, mesh.n_tets, info["seconds"])
     return mesh

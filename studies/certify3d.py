@@ -183,7 +183,6 @@ def _level(p: ChiselParams, kind: str, h_mm: float, options: CertifyOptions,
     from chisel.fem3d.axial import find_axial_modes
     from chisel.fem3d.forms import Material
     from chisel.fem3d.mesh import mesh_volume_m3, skfem_mesh
-    from chisel.geometry.cad import chisel_solid
     from chisel.geometry.graded_mesh import graded_mesh
     from chisel.geometry.params import MM
 
@@ -193,7 +192,9 @@ def _level(p: ChiselParams, kind: str, h_mm: float, options: CertifyOptions,
     meshed = time.perf_counter()
     found = find_axial_modes(m, Material.from_params(p), n_axial=options.n_axial, order=2,
                              estimates_hz=estimates)
-    volume = mesh_volume_m3(m) / (chisel_solid(p, kind).Volume() * MM**3) - 1.0
+    # the CAD volume recorded at meshing: building the solid here would load OpenCascade
+    # (~460 MB resident), more than the finest level's solve needs
+    volume = mesh_volume_m3(m) / (mesh.info["cad_volume_mm3"] * MM**3) - 1.0
     return CertifiedLevel(h_mm=h_mm, dofs=found.n_dofs, axial_hz=found.axial_frequencies_hz,
                           mesh_seconds=meshed - start,
                           solve_seconds=time.perf_counter() - meshed, volume_rel_error=volume)
