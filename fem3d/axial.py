@@ -141,7 +141,7 @@ def quarter_wave_estimates_hz(assembly: Assembly, n: int) -> NDArray[np.float64]
 
 def _count_below(assembly: Assembly, cutoff_hz: float) -> tuple[float, int]:
     """(cutoff, inertia count) with the cutoff nudged up if it sits on an eigenvalue."""
-    K, M = assembly.stiffness, assembly.mass
+    K, M = assembly.stiffness_upper, assembly.mass_upper
     for _ in range(4):
         try:
             return cutoff_hz, count_eigenvalues_below(K, M, (2 * math.pi * cutoff_hz) ** 2)

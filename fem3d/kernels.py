@@ -11,10 +11,11 @@ dofs that was 6 s and most of the peak memory. Here the same integrals are compu
     \qquad M_{(k a)(l b)} = \rho\,\delta_{ab}\, m_{kl},
 
 which is :func:`.forms.stiffness_form` and :func:`.forms.mass_form` written out
-(tests compare the two to round-off). The vector dof numbering is skfem's
-(``ElementVector``: local dof j is scalar function j // 3, component j % 3), so only the scalar
-bases hold quadrature data: a vector P2 basis with 11 points stores 30 functions with values
-and gradients, 450 MB at 14k tets.
+(tests compare the two to round-off). Both matrices are symmetric and are returned as their
+upper triangles (what :class:`chisel.fem3d.modal.Assembly` stores). The vector dof
+numbering is skfem's (``ElementVector``: local dof j is scalar function j // 3, component
+j % 3), so only the scalar bases hold quadrature data: a vector P2 basis with 11 points stores
+30 functions with values and gradients, 450 MB at 14k tets.
 """
 
 from __future__ import annotations
@@ -39,7 +40,9 @@ def local_dof_map(n_local: int) -> tuple[NDArray, NDArray]:
 
 
 def _scatter(dofs: NDArray, local: Any, n: int, n_elements: int) -> sp.csr_matrix:
-    """Σ_e of local matrices (built per block by ``local(slice) -> (n_block, nl, nl)``)."""
+    """Upper triangle (row ≤ column) of Σ_e of the local matrices (built per block by
+    ``local(slice) -> (n_block, nl, nl)``): the matrices are symmetric, so the lower
+    triangle's triplets are dropped before they are summed."""
     total = sp.csr_matrix((n, n))
     nl = dofs.shape[0]
     for start in range(0, n_elements, CHUNK_ELEMENTS):
@@ -47,7 +50,9 @@ def _scatter(dofs: NDArray, local: Any, n: int, n_elements: int) -> sp.csr_matri
         d = dofs[:, block].T.astype(np.int32)  # (n_block, nl)
         rows = np.repeat(d, nl, axis=1).ravel()
         cols = np.tile(d, (1, nl)).ravel()
-        total = total + sp.csr_matrix((local(block).ravel(), (rows, cols)), shape=(n, n))
+        upper = rows <= cols
+        total = total + sp.csr_matrix((local(block).ravel()[upper],
+                                       (rows[upper], cols[upper])), shape=(n, n))
     return total
 
 
@@ -57,7 +62,8 @@ def _expand(scalar_blocks: NDArray, ks: NDArray, comps: NDArray) -> NDArray:
 
 
 def stiffness_matrix(dofs: Any, scalar_basis: Any, material: Material) -> sp.csr_matrix:
-    """K [N/m] of isotropic elasticity (λ, μ from E, ν) with a quadrature exact for it.
+    """Upper triangle of K [N/m] of isotropic elasticity (λ, μ from E, ν), with a quadrature
+    exact for it.
 
     ``dofs`` is the vector basis (its ``element_dofs`` and ``N``), ``scalar_basis`` the scalar
     basis of the same element type whose quadrature is used.
@@ -79,7 +85,8 @@ def stiffness_matrix(dofs: Any, scalar_basis: Any, material: Material) -> sp.csr
 
 
 def mass_matrix(dofs: Any, scalar_basis: Any, material: Material) -> sp.csr_matrix:
-    """Consistent M [kg] = ρ ∫ u·v (arguments as for :func:`stiffness_matrix`)."""
+    """Upper triangle of the consistent M [kg] = ρ ∫ u·v (arguments as for
+    :func:`stiffness_matrix`)."""
     ks, comps = local_dof_map(dofs.element_dofs.shape[0])
     values = np.array([np.asarray(phi) for (phi,) in scalar_basis.basis])  # (n_s, e, q)
     weights = scalar_basis.dx

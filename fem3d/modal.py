@@ -3,7 +3,9 @@ r"""3D elastic modes: K x = ω² M x on vector P1/P2 tetrahedra, clamped or free
 Public API (stable; used by ``studies``)
 ---------------------------------------
 ``assemble(mesh, material, *, order=2, clamp="clamp") -> Assembly``
-    K and M [SI] condensed to the free dofs (``skfem.condense``, symmetric), with quadrature
+    K and M [SI] condensed to the free dofs (``skfem.condense``, symmetric) and stored as their
+    upper triangles (``stiffness_upper``, ``mass_upper``: half the memory; ``stiffness`` and
+    ``mass`` rebuild the full matrices on access), with quadrature
     of degree 2(p−1) for K and 2p for M (both exact on straight tets; on a curved
     ``MeshTet2`` two degrees more, :func:`quadrature_degrees`); the clamp dofs are taken through the
     tagged facets, so P2 edge dofs on the clamp face are fixed too. ``clamp=None`` is
@@ -43,7 +45,14 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 from chisel.fem3d import kernels
-from chisel.fem3d.factor import factorize, single_threaded_blas
+from chisel.fem3d.factor import (
+    factorize,
+    full_from_upper,
+    single_threaded_blas,
+    symmetric_operator,
+    symmetric_product,
+    upper_triangle,
+)
 from chisel.fem3d.forms import Material, mass_form, stiffness_form
 from chisel.fem3d.mesh import skfem_mesh, vertex_displacements
 from chisel.geometry.tetmesh import TetMesh
@@ -74,14 +83,19 @@ class ModalSolveError(RuntimeError):
 
 @dataclass(frozen=True)
 class Assembly:
-    """K and M of one mesh, order and material, condensed by the clamp."""
+    """K and M of one mesh, order and material, condensed by the clamp, as upper triangles.
+
+    The eigen solution reads only the upper triangles (PARDISO's symmetric factorization,
+    symmetric products for ARPACK and the residuals); storing the full K and M as well was
+    112 MB at 97k P2 dofs, held through the factorization, the peak of the solve.
+    """
 
     mesh: Any  #: skfem MeshTet [m] with named boundaries
     order: int  #: polynomial order of the vector tetrahedra (1 or 2)
     material: Material  #: E, nu, rho
     basis: Any  #: vector skfem CellBasis for the dof numbering only (no quadrature points)
-    stiffness: sp.csr_matrix  #: K_II [N/m] on the free dofs, (n_dofs, n_dofs)
-    mass: sp.csr_matrix  #: M_II [kg] on the free dofs, (n_dofs, n_dofs)
+    stiffness_upper: sp.csr_matrix  #: upper triangle of K_II [N/m] (free dofs), (n, n)
+    mass_upper: sp.csr_matrix  #: upper triangle of M_II [kg] (free dofs), (n, n)
     fixed_dofs: NDArray[np.int64]  #: clamped dofs (empty: free–free)
     free_dofs: NDArray[np.int64]  #: the remaining dofs, ascending: row i of K_II is dof free[i]
     seconds: float  #: wall time of basis building and assembly [s]
@@ -90,6 +104,16 @@ class Assembly:
     def n_dofs(self) -> int:
         """Unconstrained degrees of freedom of the eigenproblem."""
         return len(self.free_dofs)
+
+    @property
+    def stiffness(self) -> sp.csr_matrix:
+        """K_II [N/m], full, built on each access (hold it only while needed)."""
+        return full_from_upper(self.stiffness_upper)
+
+    @property
+    def mass(self) -> sp.csr_matrix:
+        """M_II [kg], full, built on each access (hold it only while needed)."""
+        return full_from_upper(self.mass_upper)
 
     @property
     def n_total_dofs(self) -> int:
@@ -117,9 +141,11 @@ def _scalar_basis(m: Any, order: int, intorder: int) -> Any:
 
 def _matrices(m: Any, material: Material, order: int, method: str, dofs: Any,
               free: NDArray[np.int64]) -> tuple[sp.csr_matrix, sp.csr_matrix]:
-    """(K_II, M_II) by the block kernels or by ``skfem.asm`` on the forms (vector bases).
+    """Upper triangles of (K_II, M_II) by the block kernels or by ``skfem.asm`` on the forms.
 
-    One matrix at a time is assembled in full and condensed, to bound the peak memory.
+    One matrix at a time is assembled and condensed, to bound the peak memory. The rows and
+    columns of ``free`` are ascending, so condensing an upper triangle gives the condensed
+    matrix's upper triangle.
     """
     from skfem import Basis, asm
 
@@ -128,7 +154,8 @@ def _matrices(m: Any, material: Material, order: int, method: str, dofs: Any,
 
     q_k, q_m = quadrature_degrees(m, order)
     if method == "skfem":
-        return tuple(condensed(asm(form(material), Basis(m, dofs.elem, intorder=q)))
+        return tuple(condensed(upper_triangle(asm(form(material),
+                                                  Basis(m, dofs.elem, intorder=q))))
                      for form, q in ((stiffness_form, q_k), (mass_form, q_m)))
     K = condensed(kernels.stiffness_matrix(dofs, _scalar_basis(m, order, q_k), material))
     return K, condensed(kernels.mass_matrix(dofs, _scalar_basis(m, order, q_m), material))
@@ -169,7 +196,8 @@ def assemble(
     K, M = _matrices(m, material, order, method, dofs, free)
     seconds = time.perf_counter() - start
     log.info("assembled P%d: %d dofs (%d free) in %.2f s", order, dofs.N, len(free), seconds)
-    return Assembly(mesh=m, order=order, material=material, basis=dofs, stiffness=K, mass=M,
+    return Assembly(mesh=m, order=order, material=material, basis=dofs, stiffness_upper=K,
+                    mass_upper=M,
                     fixed_dofs=fixed, free_dofs=free, seconds=seconds)
 
 
@@ -267,9 +295,11 @@ def quadrature_operator(assembly: Assembly, component: int) -> sp.csr_matrix:
                          shape=(n_el * n_q, dofs.N))
 
 
-def _check(K: sp.spmatrix, M: sp.spmatrix, w2: NDArray, X: NDArray) -> tuple[NDArray, float]:
-    """Relative residuals and M-orthogonality error; raises :class:`ModalSolveError`."""
-    KX, MX = K @ X, M @ X
+def _check(K: sp.csr_matrix, M: sp.csr_matrix, w2: NDArray,
+           X: NDArray) -> tuple[NDArray, float]:
+    """Relative residuals and M-orthogonality error (K, M: upper triangles); raises
+    :class:`ModalSolveError`."""
+    KX, MX = symmetric_product(K, X), symmetric_product(M, X)
     residuals = np.linalg.norm(KX - MX * w2, axis=0) / np.linalg.norm(KX, axis=0)
     ortho = float(np.abs(X.T @ MX - np.eye(X.shape[1])).max()) if X.size else 0.0
     bad = np.flatnonzero(~(residuals <= RESIDUAL_MAX))
@@ -283,7 +313,8 @@ def _check(K: sp.spmatrix, M: sp.spmatrix, w2: NDArray, X: NDArray) -> tuple[NDA
 
 
 def _lanczos(K, M, *, k: int, sigma: float, factorization: str) -> tuple[NDArray, NDArray, dict]:
-    """``eigsh`` shift-invert around ``sigma`` with one factorization of K − σM."""
+    """``eigsh`` shift-invert around ``sigma`` with one factorization of K − σM (K, M: upper
+    triangles; in this mode ARPACK applies M and (K − σM)⁻¹, never K itself)."""
     from scipy.sparse.linalg import LinearOperator, eigsh
 
     start = time.perf_counter()
@@ -293,7 +324,8 @@ def _lanczos(K, M, *, k: int, sigma: float, factorization: str) -> tuple[NDArray
         op = LinearOperator(K.shape, matvec=factor.solve, dtype=np.float64)
         v0 = np.random.default_rng(0).standard_normal(K.shape[0])
         with single_threaded_blas():
-            w2, X = eigsh(K, k=k, M=M, sigma=sigma, which="LM", OPinv=op, v0=v0)
+            w2, X = eigsh(symmetric_operator(K), k=k, M=symmetric_operator(M), sigma=sigma,
+                          which="LM", OPinv=op, v0=v0)
     finally:
         factor.release()
     info = {"factorization": factorization, "factorize_s": factored - start,
@@ -316,7 +348,7 @@ def modes_from_assembly(
     k = n_modes + (6 if free_free else 0)
     if not 1 <= k < assembly.n_dofs:
         raise ValueError(f"n_modes must be in [1, {assembly.n_dofs - 7}], got {n_modes}")
-    K, M = assembly.stiffness, assembly.mass
+    K, M = assembly.stiffness_upper, assembly.mass_upper
     sigma = -((2.0 * math.pi * shift_hz) ** 2)
     w2, X, info = _lanczos(K, M, k=k, sigma=sigma, factorization=factorization)
     rigid = np.zeros(0)

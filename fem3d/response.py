@@ -135,7 +135,7 @@ def modes_below(assembly: Assembly, cutoff_hz: float, *, factorization: str = "p
     """
     if not cutoff_hz > 0.0:
         raise ValueError(f"cutoff must be > 0 Hz, got {cutoff_hz}")
-    K, M = assembly.stiffness, assembly.mass
+    K, M = assembly.stiffness_upper, assembly.mass_upper
     for _ in range(4):
         try:
             count = count_eigenvalues_below(K, M, (2 * math.pi * cutoff_hz) ** 2)

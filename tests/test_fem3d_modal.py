@@ -125,7 +125,7 @@ def test_modes_are_m_orthonormal_and_k_diagonal(cantilever):
 def test_inertia_count_matches_the_spectrum(cantilever):
     f = cantilever.frequencies_hz
     asm = cantilever.modes.assembly
-    K, M = asm.stiffness, asm.mass
+    K, M = asm.stiffness_upper, asm.mass_upper
     for k in (0, 5, 12):
         middle = 2 * math.pi * 0.5 * (f[k] + f[k + 1])
         assert count_eigenvalues_below(K, M, middle**2) == k + 1
