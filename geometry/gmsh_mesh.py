@@ -31,6 +31,7 @@ from numpy.typing import NDArray
 
 if TYPE_CHECKING:
     from chisel.geometry.graded_mesh import Grading
+    from chisel.geometry.tagging import EndPlanes
 
 #: Elements per target size h along a curved edge (2: circles get twice the axial density,
 #: which keeps the faceting area loss of the 10 mm shank near 0.5 % at h = 3 mm).
@@ -46,25 +47,31 @@ _GMSH_TYPES = {1: (4, 2), 2: (11, 9)}
 GMSH_TET10_EDGES = ((0, 1), (1, 2), (2, 0), (0, 3), (2, 3), (1, 3))
 
 
+def gmsh_base_options(h_mm: float) -> dict[str, Any]:
+    """The gmsh settings every mesh at size ``h_mm`` shares (uniform and graded)."""
+    return {"h_mm": float(h_mm), "algorithm3d": 1, "optimize": 1, "threads": 1}
+
+
 def gmsh_options(h_mm: float) -> dict[str, Any]:
-    """The gmsh settings of a mesh at size ``h_mm`` (also the cache key's mesher part)."""
-    return {"h_mm": float(h_mm), "curvature_elements_per_h": CURVATURE_ELEMENTS_PER_H,
-            "min_circle_elements": MIN_CIRCLE_ELEMENTS, "algorithm3d": 1, "optimize": 1,
-            "threads": 1}
+    """The gmsh settings of a uniform mesh at size ``h_mm`` (also the cache key's mesher part):
+    the shared ones and gmsh's curvature sizing."""
+    return gmsh_base_options(h_mm) | {"curvature_elements_per_h": CURVATURE_ELEMENTS_PER_H,
+                                      "min_circle_elements": MIN_CIRCLE_ELEMENTS}
 
 
-def circle_elements(p: ChiselParams, h_mm: float, *, per_h: float = CURVATURE_ELEMENTS_PER_H,
-                    minimum: int = MIN_CIRCLE_ELEMENTS) -> int:
+def circle_elements(p: ChiselParams, h_mm: float) -> int:
     """Elements per full circle for the shank radius at size ``h_mm``."""
-    return max(minimum, math.ceil(per_h * math.pi * p.shank_diameter_mm / h_mm))
+    return max(MIN_CIRCLE_ELEMENTS,
+               math.ceil(CURVATURE_ELEMENTS_PER_H * math.pi * p.shank_diameter_mm / h_mm))
 
 
-def is_clamp_box(zmax_mm: float, p: ChiselParams) -> bool:
-    """Whether a face whose bounding box tops out at ``zmax_mm`` is clamped."""
+def is_clamp_box(zmax_mm: float, p: EndPlanes) -> bool:
+    """Whether a face whose bounding box tops out at ``zmax_mm`` is clamped (``p``: a
+    ``ChiselParams`` or a STEP solid's :class:`~chisel.geometry.step.CadSolid`)."""
     return zmax_mm <= p.clamp_length_mm + 1e-6 * p.total_length_mm
 
 
-def _surface_groups(gmsh: Any, p: ChiselParams) -> dict[str, list[int]]:
+def _surface_groups(gmsh: Any, p: EndPlanes) -> dict[str, list[int]]:
     """Surface tags of clamp, impact and lateral, from each face's bounding box."""
     tol = 1e-6 * p.total_length_mm
     groups: dict[str, list[int]] = {"clamp": [], "impact": [], "lateral": []}
@@ -79,15 +86,17 @@ def _surface_groups(gmsh: Any, p: ChiselParams) -> dict[str, list[int]]:
     return groups
 
 
-def _configure(gmsh: Any, p: ChiselParams, h_mm: float, circle: int) -> None:
-    options = gmsh_options(h_mm)
+def _configure(gmsh: Any, h_mm: float, circle: int | None) -> None:
+    """gmsh's options; ``circle`` elements per full circle by curvature, None: no curvature
+    sizing (the graded path sizes curved faces itself)."""
+    options = gmsh_base_options(h_mm)
     gmsh.option.setNumber("General.Terminal", 0)
     for name in ("General.NumThreads", "Mesh.MaxNumThreads1D", "Mesh.MaxNumThreads2D",
                  "Mesh.MaxNumThreads3D"):
         gmsh.option.setNumber(name, options["threads"])
     gmsh.option.setString("Geometry.OCCTargetUnit", "MM")
     gmsh.option.setNumber("Mesh.MeshSizeMax", h_mm)
-    gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", circle)
+    gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", circle or 0)
     gmsh.option.setNumber("Mesh.Algorithm3D", options["algorithm3d"])
     gmsh.option.setNumber("Mesh.Optimize", options["optimize"])
 
@@ -118,40 +127,41 @@ def _extract(gmsh: Any, groups: dict[str, list[int]], order: int) -> tuple:
     return points, tets, tags
 
 
-def _generate(gmsh: Any, step: Path, p: ChiselParams, h_mm: float, grading: Grading | None,
-              order: int, shape: Any, circle: int, sized: bool) -> tuple:
-    _configure(gmsh, p, h_mm, circle)
+def _generate(gmsh: Any, step: Path, ends: EndPlanes, h_mm: float, grading: Grading | None,
+              order: int, shape: Any, circle: int | None) -> tuple:
+    _configure(gmsh, h_mm, circle)
     gmsh.model.occ.importShapes(str(step))
     gmsh.model.occ.synchronize()
-    groups = _surface_groups(gmsh, p)
+    groups = _surface_groups(gmsh, ends)
     for name, surfaces in groups.items():
         gmsh.model.addPhysicalGroup(2, surfaces, name=name)
     info: dict[str, Any] = {}
-    if sized:
+    if circle is None:
         from chisel.geometry.graded_mesh import size_fields
 
-        info = size_fields(gmsh, shape, p, h_mm=h_mm, grading=grading)
+        info = size_fields(gmsh, shape, ends, h_mm=h_mm, grading=grading)
         gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
         gmsh.option.setNumber("Mesh.MeshSizeMin", GRADED_FLOOR_PER_H * h_mm)
-        gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
     gmsh.model.mesh.generate(3)
     if order == 2:
         gmsh.model.mesh.setOrder(2)
     return *_extract(gmsh, groups, order), info | {"surfaces": sum(map(len, groups.values()))}
 
 
-def gmsh_tets(shape: Any, p: ChiselParams, *, h_mm: float, grading: Grading | None = None,
-              order: int = 1, circle: int | None = None, sized: bool = False) -> tuple:
+def gmsh_tets(shape: Any, ends: EndPlanes, *, h_mm: float, grading: Grading | None = None,
+              order: int = 1, sized: bool = False) -> tuple:
     """Mesh ``shape`` through its STEP with gmsh: (points (n, 3), tets, tags, info).
 
-    ``tets`` is (m, 4) for ``order`` 1 and (m, 10) (gmsh's node order, mid-edge nodes of
-    :data:`GMSH_TET10_EDGES`) for ``order`` 2; ``circle`` overrides the elements per full
-    circle (default :func:`circle_elements`). ``sized``: the size comes from
-    :func:`chisel.geometry.graded_mesh.size_fields` (curved faces by radius, ``grading``'s
-    law if given; no curvature sizing by gmsh, no size extended from the boundary, nothing
-    below :data:`GRADED_FLOOR_PER_H` × h) instead of gmsh's curvature sizing. Tets are
-    re-oriented to positive volume (the corners; mid-edge nodes follow their edge) and
-    unused nodes (CAD vertices) dropped.
+    ``ends`` places the clamp and impact faces (``ChiselParams``, or a STEP solid's
+    :class:`~chisel.geometry.step.CadSolid`). ``tets`` is (m, 4) for ``order`` 1 and (m, 10)
+    (gmsh's node order, mid-edge nodes of :data:`GMSH_TET10_EDGES`) for ``order`` 2.
+    Unsized, gmsh sizes curved edges by curvature (:func:`circle_elements`, from the shank of
+    ``ends``, which must then be ``ChiselParams``). ``sized``: the size comes from
+    :func:`chisel.geometry.graded_mesh.size_fields` instead (curved faces by radius,
+    ``grading``'s law if given; no curvature sizing by gmsh, no size extended from the
+    boundary, nothing below :data:`GRADED_FLOOR_PER_H` × h). Tets are re-oriented to positive
+    volume (the corners; mid-edge nodes follow their edge) and unused nodes (CAD vertices)
+    dropped.
     """
     import gmsh
     from chisel.geometry.cad import export_step
@@ -159,13 +169,16 @@ def gmsh_tets(shape: Any, p: ChiselParams, *, h_mm: float, grading: Grading | No
 
     if order not in _GMSH_TYPES:
         raise ValueError(f"order must be 1 or 2, got {order!r}")
-    circle = circle or circle_elements(p, h_mm)
+    if not sized and not isinstance(ends, ChiselParams):
+        raise TypeError("gmsh's curvature sizing follows ChiselParams' shank: pass sized=True "
+                        f"for a {type(ends).__name__}")
+    circle = None if sized else circle_elements(ends, h_mm)
     with tempfile.TemporaryDirectory(prefix="chisel-gmsh-") as tmp:
         step = export_step(shape, Path(tmp) / "solid.step")
         gmsh.initialize(readConfigFiles=False, interruptible=False)
         try:
-            points, tets, tags, info = _generate(gmsh, step, p, h_mm, grading, order, shape,
-                                                 circle, sized)
+            points, tets, tags, info = _generate(gmsh, step, ends, h_mm, grading, order, shape,
+                                                 circle)
         finally:
             gmsh.finalize()
     used = np.unique(tets)
@@ -175,5 +188,5 @@ def gmsh_tets(shape: Any, p: ChiselParams, *, h_mm: float, grading: Grading | No
     flip = orient_positive(points, tets[:, :4])[:, 1] != tets[:, 1]
     tets[flip] = tets[flip][:, [0, 2, 1, 3, 6, 5, 4, 7, 9, 8][:tets.shape[1]]]
     tags = {name: renumber[t] for name, t in tags.items()}
-    info |= {"circle_elements": circle, "order": order}
+    info |= {"order": order} | ({} if sized else {"circle_elements": circle})
     return points, tets, tags, info

@@ -20,6 +20,11 @@ CAD curves and surfaces. A quadratic mesh is stored as a :class:`TetMesh` whose 
 mid-edge nodes, one per edge, in the order of :func:`tet_edges` (the sorted vertex pairs), so
 the mesh cache stores it unchanged; :func:`chisel.fem3d.mesh.skfem_mesh` turns it into an
 isoparametric ``MeshTet2``.
+
+Solids (:class:`SolidSource`). The parametric chisel (:func:`parametric_source`) and a solid
+read from STEP (:func:`step_source`) are meshed the same way: the clamp faces are the faces
+below the source's ``clamp_length_mm`` (the end face z = 0 of a STEP solid), and the singular
+edges are found on the solid's own B-rep, so nothing about a STEP solid is listed by hand.
 """
 
 from __future__ import annotations
@@ -27,23 +32,24 @@ from __future__ import annotations
 import logging
 import math
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, replace
+from functools import cached_property
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from chisel.geometry.params import ChiselParams
-from chisel.geometry.solids import DEFAULT_KIND
+from chisel.geometry.solids import DEFAULT_KIND, check_kind
 from chisel.geometry.tetmesh import TetMesh
 from numpy.typing import NDArray
 
+if TYPE_CHECKING:
+    from chisel.geometry.step import CadSolid
+    from chisel.geometry.tagging import EndPlanes
+
 log = logging.getLogger(__name__)
 
-#: Elements per h along a curved edge of a quadratic mesh, and the fewest per circle: quadratic
-#: arcs lose 2.2e-4 of a Ø10 circle's area at 3 mm edges (vs 5 % for straight chords), so
-#: edges of about h keep the chisel's volume error below 1e-4 at h <= 4 mm (tested).
-CURVED_ELEMENTS_PER_H = 1.0
-CURVED_MIN_CIRCLE = 8
 GRADED_FORMAT = 2  #: bump when the graded/quadratic mesh layout changes (cache key)
 #: A mid-edge node farther than this fraction of its edge's length from the chord midpoint
 #: (a 90° arc is at 0.21) is put back on the chord: such edges span a face far more curved
@@ -95,18 +101,19 @@ class Grading:
         scaled = np.maximum(np.asarray(distance_mm) / self.radius_mm, floor)
         return h_mm * np.minimum(1.0, scaled**self.exponent)
 
-    def law_field(self, gmsh: Any, shape: Any, p: ChiselParams, *, h_mm: float) -> tuple:
+    def law_field(self, gmsh: Any, shape: Any, ends: EndPlanes, *, h_mm: float) -> tuple:
         """(gmsh field of s(d) (C++ Distance + MathEval), info).
 
-        The singular edges are found on ``shape``'s B-rep and matched to the imported
-        model's curves by their parametric midpoints (within :data:`MATCH_TOL_MM`).
+        The singular edges are found on ``shape``'s B-rep (its clamp faces those of ``ends``,
+        :func:`~chisel.geometry.gmsh_mesh.is_clamp_box`) and matched to the imported model's
+        curves by their parametric midpoints (within :data:`MATCH_TOL_MM`).
         """
         from chisel.geometry.gmsh_mesh import is_clamp_box
         from chisel.geometry.singular import singular_edges
         from scipy.spatial import cKDTree
 
         edges = singular_edges(shape, spacing_mm=MATCH_TOL_MM,
-                               is_clamp_face=lambda f: is_clamp_box(f.BoundingBox().zmax, p))
+                               is_clamp_face=lambda f: is_clamp_box(f.BoundingBox().zmax, ends))
         tree, curves = cKDTree(edges.points_mm), []
         for _, tag in gmsh.model.getEntities(1):
             lo, hi = gmsh.model.getParametrizationBounds(1, tag)
@@ -130,14 +137,14 @@ class Grading:
                      "edge_size_mm": edge}
 
 
-def size_fields(gmsh: Any, shape: Any, p: ChiselParams, *, h_mm: float,
+def size_fields(gmsh: Any, shape: Any, ends: EndPlanes, *, h_mm: float,
                 grading: Grading | None) -> dict[str, Any]:
     """Set gmsh's background size: the minimum of the curved faces' sizes
     (:func:`curvature_fields`) and, if ``grading``, its law s(d); returns info."""
     fields = curvature_fields(gmsh, shape, h_mm)
     info: dict[str, Any] = {"curved_surfaces": len(fields)}
     if grading is not None:
-        law, more = grading.law_field(gmsh, shape, p, h_mm=h_mm)
+        law, more = grading.law_field(gmsh, shape, ends, h_mm=h_mm)
         fields.append(law)
         info |= more
     if fields:
@@ -342,35 +349,75 @@ def _quadratic(points: NDArray, tets10: NDArray, tags: dict) -> tuple:
 
 def graded_options(h_mm: float, grading: Grading | None, order: int) -> dict[str, Any]:
     """Every setting that changes a graded mesh (the cache key's mesher part)."""
-    from chisel.geometry.gmsh_mesh import GRADED_FLOOR_PER_H, gmsh_options
+    from chisel.geometry.gmsh_mesh import GRADED_FLOOR_PER_H, gmsh_base_options
 
-    curved = {"curvature_elements_per_h": CURVED_ELEMENTS_PER_H,
-              "min_circle_elements": CURVED_MIN_CIRCLE} if order == 2 else {}
     sizing = {"arc_ref_mm": ARC_REF_MM, "one_element_turn_rad": ONE_ELEMENT_TURN_RAD,
               "floor_per_h": GRADED_FLOOR_PER_H, "extend_from_boundary": 0}
-    return gmsh_options(h_mm) | curved | sizing | {
+    return gmsh_base_options(h_mm) | sizing | {
         "grading": asdict(grading) if grading else None, "order": int(order),
         "graded_format": GRADED_FORMAT}
 
 
-def build_graded_mesh(p: ChiselParams, *, h_mm: float, kind: str = DEFAULT_KIND,
-                      grading: Grading | None = Grading(), order: int = 2) -> TetMesh:
-    """Mesh solid ``kind`` with gmsh now: graded, order 1 or 2 (no cache), checked."""
+@dataclass(frozen=True, kw_only=True)
+class SolidSource:
+    """A solid the graded path meshes: the parametric chisel or a solid read from STEP.
+
+    Build one with :func:`parametric_source` or :func:`step_source`; the cadquery solid is
+    made (or taken) on first use of :attr:`shape`.
+    """
+
+    params: ChiselParams  #: the chisel's parameters (part of the mesh cache key)
+    kind: str  #: the cache key's solid: a parametric kind, or ``step:<file digest>``
+    ends: EndPlanes  #: clamp and impact planes: the clamp faces and the tags come from them
+    label: str  #: the solid's name in ``info`` and in messages
+    gauge_mm: tuple[float, float, float]  #: the gauge point on the axis [mm]
+    build: Callable[[], Any]  #: makes the cadquery solid, chisel frame [mm]
+
+    @cached_property
+    def shape(self) -> Any:
+        """The cadquery solid, axis z, clamp face at z = 0 [mm]."""
+        return self.build()
+
+
+def parametric_source(p: ChiselParams, kind: str = DEFAULT_KIND) -> SolidSource:
+    """The parametric solid ``kind`` of ``p`` (:func:`chisel.geometry.cad.chisel_solid`)."""
     from chisel.geometry.cad import chisel_solid
-    from chisel.geometry.gmsh_mesh import circle_elements, gmsh_tets
+    from chisel.geometry.params import MM
+    from chisel.geometry.sections import gauge_z
+
+    check_kind(kind)
+    return SolidSource(params=p, kind=kind, ends=p, label=kind,
+                       gauge_mm=(0.0, 0.0, gauge_z(p) / MM),
+                       build=lambda: chisel_solid(p, kind))
+
+
+def step_source(cad: CadSolid, params: ChiselParams, *, gauge_z_mm: float) -> SolidSource:
+    """The solid of a STEP file as :func:`chisel.geometry.step.read_cad` put it in the chisel
+    frame, cached by the file's digest and frame options, as its pytetwild mesh is; its
+    clamp face is the planar end face at z = 0 (``cad.clamp_length_mm`` = 0)."""
+    return SolidSource(params=params, kind=f"step:{cad.digest}", ends=cad, label=cad.path.name,
+                       gauge_mm=(0.0, 0.0, float(gauge_z_mm)), build=lambda: cad.shape)
+
+
+def build_graded_mesh(p: ChiselParams | SolidSource, *, h_mm: float, kind: str = DEFAULT_KIND,
+                      grading: Grading | None = Grading(), order: int = 2) -> TetMesh:
+    """Mesh a solid with gmsh now: graded, order 1 or 2 (no cache), checked.
+
+    ``p``: a :class:`SolidSource`, or ``ChiselParams`` for the parametric solid ``kind``.
+    """
+    from chisel.geometry.gmsh_mesh import gmsh_tets
     from chisel.geometry.mesh import check_mesh, check_request
 
-    check_request(h_mm=h_mm, kind=kind, mesher="gmsh")
-    shape = chisel_solid(p, kind)
+    source = _source(p, kind)
+    check_request(h_mm=h_mm, kind=DEFAULT_KIND, mesher="gmsh")
+    shape = source.shape
     start = time.perf_counter()
-    circle = circle_elements(p, h_mm, per_h=CURVED_ELEMENTS_PER_H, minimum=CURVED_MIN_CIRCLE) \
-        if order == 2 else None
-    points, tets, tags, info = gmsh_tets(shape, p, h_mm=h_mm, grading=grading, order=order,
-                                         circle=circle, sized=True)
+    points, tets, tags, info = gmsh_tets(shape, source.ends, h_mm=h_mm, grading=grading,
+                                         order=order, sized=True)
     if order == 2:
         points, tets, tags, straightened = _quadratic(points, tets, tags)
         info |= {"quadratic_vertices": int(tets.max()) + 1, "straightened_edges": straightened}
-    info |= {"mesher": "gmsh", "kind": kind, "h_mm": float(h_mm),
+    info |= {"mesher": "gmsh", "kind": source.label, "h_mm": float(h_mm),
              "seconds": time.perf_counter() - start,
              "options": graded_options(h_mm, grading, order)}
     mesh = TetMesh(points_mm=points, tets=tets, tags=tags, gauge_mm=np.full(3, np.nan),
@@ -379,22 +426,28 @@ def build_graded_mesh(p: ChiselParams, *, h_mm: float, kind: str = DEFAULT_KIND,
         mesh = unfolded(mesh)
     curved = quadratic_volume_mm3(mesh) if order == 2 else None
     check_mesh(mesh, cad_volume_mm3=shape.Volume(), mesh_volume_mm3=curved)
-    log.info("graded gmsh P%d geometry at h = %g mm: %d nodes, %d tets in %.1f s", order, h_mm,
-             mesh.n_points, mesh.n_tets, info["seconds"])
+    log.info("graded gmsh P%d geometry of %s at h = %g mm: %d nodes, %d tets in %.1f s",
+             order, source.label, h_mm, mesh.n_points, mesh.n_tets, info["seconds"])
     return mesh
 
 
-def graded_mesh(p: ChiselParams, *, h_mm: float, kind: str = DEFAULT_KIND,
+def graded_mesh(p: ChiselParams | SolidSource, *, h_mm: float, kind: str = DEFAULT_KIND,
                 grading: Grading | None = Grading(), order: int = 2,
                 cache_dir: str | Path | None = None) -> TetMesh:
-    """:func:`build_graded_mesh`, through the mesh cache, with the gauge set."""
+    """:func:`build_graded_mesh`, through the mesh cache (key: the source's parameters and
+    kind, :func:`graded_options`), with the source's gauge set."""
     from chisel.geometry.cache import MeshCache, cache_key
-    from chisel.geometry.mesh import with_gauge
 
+    source = _source(p, kind)
     cache = MeshCache(cache_dir)
-    key = cache_key(p, kind=kind, mesher="gmsh", options=graded_options(h_mm, grading, order))
+    key = cache_key(source.params, kind=source.kind, mesher="gmsh",
+                    options=graded_options(h_mm, grading, order))
     mesh = cache.load(key)
     if mesh is None:
-        mesh = build_graded_mesh(p, h_mm=h_mm, kind=kind, grading=grading, order=order)
+        mesh = build_graded_mesh(source, h_mm=h_mm, grading=grading, order=order)
         cache.store(key, mesh)
-    return with_gauge(mesh, p)
+    return replace(mesh, gauge_mm=np.array(source.gauge_mm))
+
+
+def _source(p: ChiselParams | SolidSource, kind: str) -> SolidSource:
+    return p if isinstance(p, SolidSource) else parametric_source(p, kind)

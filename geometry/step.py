@@ -235,8 +235,9 @@ def _clamp_first(path: Path, shape: Any, clamp_end: str) -> tuple[Any, float, fl
     planar = [a for a in areas if a > 0.0]
     if (min(planar) if clamp_end == "min" else max(planar)) != areas[0]:
         shape = shape.rotate(cq.Vector(), cq.Vector(1.0, 0.0, 0.0), 180.0)
-        low, high, areas = high, low, areas[::-1]
-        box = shape.BoundingBox()
+        box = shape.BoundingBox()  # the turned solid's own faces: z is now -z
+        low, high = end_faces(shape, box.zmin, box.zmax)
+        areas = areas[::-1]
     z0 = _plane_z(low)
     top = _plane_z(high) if high else box.zmax
     moved = shape if z0 == 0.0 else shape.translate(cq.Vector(0.0, 0.0, -z0))

@@ -4,6 +4,9 @@ The solid comes from :func:`chisel.geometry.step.read_cad` (checked, in the chis
 1D rod is built from the areas sliced on its B-rep (:func:`chisel.geometry.slicing.sliced_profile`,
 :func:`chisel.fem1d.sliced.sliced_rod`), not from the tet mesh; its 3D mesh is pytetwild's,
 cached under the file's digest. The material (E, ρ, ν) comes from the parameters (``--set``).
+Its certified 3D frequencies (:func:`cad_certified`) come from graded curved gmsh meshes of the
+same solid (:func:`chisel.geometry.graded_mesh.step_source`), cached the same way, their gaps
+against its sliced rod.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ from chisel.geometry.slicing import SlicedProfile
 from chisel.geometry.solids import DEFAULT_KIND
 from chisel.geometry.step import AXES, CLAMP_ENDS, UNITS, CadSolid
 from chisel.geometry.tetmesh import TetMesh
+from numpy.typing import NDArray
 
 log = logging.getLogger(__name__)
 
@@ -135,6 +139,33 @@ def mesh_cad(cad: CadSolid, params: ChiselParams, *, h_mm: float,
                    gauge_mm=np.array([0.0, 0.0, gauge_mm]), info=mesh.info)
 
 
+def cad_rod_hz(cad: CadSolid, params: ChiselParams, n_axial: int) -> NDArray[np.float64]:
+    """The first ``n_axial`` frequencies of ``cad``'s converged sliced rod [Hz]."""
+    from chisel.fem1d import rod_modes
+
+    return rod_modes(cad_rod(cad, params).rod, n_axial).frequencies_hz
+
+
+def check_certify_memory(cad: CadSolid, options: Any) -> None:
+    """Refuse certifying ``cad`` (``options``: a ``CertifyOptions``) when its first level, at
+    ``h0_mm``, would already exceed ``max_memory_gb`` (:func:`check_cad_memory`); the later
+    levels are stopped before they start by the DOFs of the levels done."""
+    check_cad_memory(cad, h_mm=options.h0_mm, bound_gb=options.max_memory_gb)
+
+
+def cad_certified(cad: CadSolid, params: ChiselParams, *, f1d_hz: NDArray[np.float64],
+                  options: Any, cache_dir: str | Path | None = None) -> Any:
+    """The certified 3D axial frequencies of ``cad`` (``options``: a ``CertifyOptions``) and
+    their gaps to its sliced rod's ``f1d_hz`` (also the first level's cutoff estimates), as a
+    :class:`~chisel.studies.certify3d.CertifiedComparison` without paper-rod gaps."""
+    from chisel.geometry.graded_mesh import step_source
+    from chisel.studies.certify3d import certified_comparison
+
+    source = step_source(cad, params, gauge_z_mm=cad_gauge_z_mm(cad, params))
+    return certified_comparison(params, f1d_converged_hz=f1d_hz, options=options,
+                                cache_dir=cache_dir, source=source, estimates_hz=f1d_hz)
+
+
 def cad_modes(cad: CadSolid, params: ChiselParams, options: Any) -> dict[str, Any]:
     """``chisel modes --cad`` (``options``: a ``studies.modes.ModesOptions``), as JSON data."""
     from chisel.fem1d import rod_modes
@@ -162,11 +193,14 @@ def cad_modes(cad: CadSolid, params: ChiselParams, options: Any) -> dict[str, An
 
 
 def cad_compare(cad: CadSolid, params: ChiselParams, *, h_mm: float | None,
-                n_axial: int) -> dict[str, Any]:
+                n_axial: int, certify: Any = None) -> dict[str, Any]:
     """``chisel compare --cad``: the sliced rod of the STEP solid against its 3D solid.
 
     No paper columns: the rod is this chisel's own (converged, areas from its B-rep), and the
-    difference f_3D/f_1D − 1 is what the 1D model misses on it (3D effects only).
+    difference f_3D/f_1D − 1 is what the 1D model misses on it (3D effects only). With
+    ``certify`` (a ``CertifyOptions``) the JSON has a ``certified`` block too
+    (:func:`cad_certified`: ``gaps_paper_rod`` None, ``gaps_converged_rod`` against the
+    sliced rod).
     """
     from chisel.fem1d import rod_modes
     from chisel.fem3d import Material, find_axial_modes
@@ -179,8 +213,11 @@ def cad_compare(cad: CadSolid, params: ChiselParams, *, h_mm: float | None,
     axial = find_axial_modes(mesh_cad(cad, params, h_mm=h_mm), Material.from_params(params),
                              n_axial=n_axial, estimates_hz=f1)
     f3 = axial.axial_frequencies_hz
-    return {"cad": built.to_dict(params.density_kg_m3),
+    data = {"cad": built.to_dict(params.density_kg_m3),
             "mesh": mesh_info(axial, h_mm).to_dict(),
             "axial": [{"mode": i + 1, "f1d_hz": float(a), "f3d_hz": float(b),
                        "rel_diff": float(b / a - 1.0)} for i, (a, b) in enumerate(zip(
                            f1, f3, strict=True))]}
+    if certify is not None:
+        data["certified"] = cad_certified(cad, params, f1d_hz=f1, options=certify).to_dict()
+    return data

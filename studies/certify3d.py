@@ -1,11 +1,12 @@
 r"""Certified 3D axial frequencies: graded curved meshes refined until the error bar is met.
 
-A level is a gmsh mesh of the solid at target size h_k = h_0 / r^k (r = :data:`H_RATIO`),
-graded toward the singular edges and with curved (isoparametric P2) boundaries
-(:func:`chisel.geometry.graded_mesh.graded_mesh`), solved with P2. The meshes are not nested,
-but they are deterministic and every size in their field scales with h (the bulk, the curved
-faces, the grading), so the error behaves as e_k ≈ C h_k^p. The levels' DOFs do not grow as
-h^{-3} (the drawing's fillets and thin blade keep a fixed share), so h, not N, is the
+A level is a gmsh mesh of the solid (the parametric chisel, or a STEP solid through
+:func:`chisel.geometry.graded_mesh.step_source`) at target size h_k = h_0 / r^k (r =
+:data:`H_RATIO`), graded toward the singular edges and with curved (isoparametric P2)
+boundaries (:func:`chisel.geometry.graded_mesh.graded_mesh`), solved with P2. The meshes are
+not nested, but they are deterministic and every size in their field scales with h (the bulk,
+the curved faces, the grading), so the error behaves as e_k ≈ C h_k^p. The levels' DOFs do not
+grow as h^{-3} (the drawing's fillets and thin blade keep a fixed share), so h, not N, is the
 variable. From three levels the order p solves
 
 .. math::
@@ -40,7 +41,7 @@ from typing import Any
 
 import numpy as np
 from chisel.geometry import ChiselParams
-from chisel.geometry.graded_mesh import Grading
+from chisel.geometry.graded_mesh import Grading, SolidSource
 from chisel.geometry.solids import DEFAULT_KIND
 from numpy.typing import NDArray
 
@@ -178,22 +179,20 @@ def estimate(levels: tuple[CertifiedLevel, ...], rtol: float, reason: str) -> Ce
         rtol=rtol, converged=converged, stop_reason="rtol reached" if converged else reason)
 
 
-def _level(p: ChiselParams, kind: str, h_mm: float, options: CertifyOptions,
+def _level(source: SolidSource, material: Any, h_mm: float, options: CertifyOptions,
            estimates: NDArray | None, cache_dir: Any) -> CertifiedLevel:
     from chisel.fem3d.axial import find_axial_modes
-    from chisel.fem3d.forms import Material
     from chisel.fem3d.mesh import mesh_volume_m3, skfem_mesh
-    from chisel.geometry.cad import chisel_solid
     from chisel.geometry.graded_mesh import graded_mesh
     from chisel.geometry.params import MM
 
     start = time.perf_counter()
-    mesh = graded_mesh(p, h_mm=h_mm, kind=kind, grading=options.grading, cache_dir=cache_dir)
+    mesh = graded_mesh(source, h_mm=h_mm, grading=options.grading, cache_dir=cache_dir)
     m = skfem_mesh(mesh)
     meshed = time.perf_counter()
-    found = find_axial_modes(m, Material.from_params(p), n_axial=options.n_axial, order=2,
+    found = find_axial_modes(m, material, n_axial=options.n_axial, order=2,
                              estimates_hz=estimates)
-    volume = mesh_volume_m3(m) / (chisel_solid(p, kind).Volume() * MM**3) - 1.0
+    volume = mesh_volume_m3(m) / (source.shape.Volume() * MM**3) - 1.0
     return CertifiedLevel(h_mm=h_mm, dofs=found.n_dofs, axial_hz=found.axial_frequencies_hz,
                           mesh_seconds=meshed - start,
                           solve_seconds=time.perf_counter() - meshed, volume_rel_error=volume)
@@ -214,9 +213,21 @@ def _memory_stop(levels: list[CertifiedLevel], options: CertifyOptions) -> str |
 
 
 def certify_axial(p: ChiselParams, *, kind: str = DEFAULT_KIND,
-                  options: CertifyOptions = CertifyOptions(),
-                  cache_dir: Any = None) -> CertifiedFrequencies:
+                  options: CertifyOptions = CertifyOptions(), cache_dir: Any = None,
+                  source: SolidSource | None = None,
+                  estimates_hz: NDArray[np.float64] | None = None) -> CertifiedFrequencies:
     """Refine graded curved P2 levels until each axial frequency's error is ≤ ``rtol``.
+
+    Parameters
+    ----------
+    p : the chisel's parameters (the material, and the solid unless ``source``)
+    kind : the parametric solid meshed when ``source`` is None
+    options : the sequence and its stop rules
+    cache_dir : mesh cache directory (default ``$CHISEL_CACHE``)
+    source : the solid to mesh (:func:`chisel.geometry.graded_mesh.step_source` for a STEP
+        chisel); default the parametric solid ``kind`` of ``p``
+    estimates_hz : rough axial frequencies for the first level's cutoff [Hz] (e.g. the 1D
+        rod's); the later levels use the level before
 
     Returns
     -------
@@ -224,6 +235,11 @@ def certify_axial(p: ChiselParams, *, kind: str = DEFAULT_KIND,
         ``converged`` False with ``stop_reason`` when the memory bound or ``max_levels``
         stopped it first.
     """
+    from chisel.fem3d.forms import Material
+    from chisel.geometry.graded_mesh import parametric_source
+
+    source = source or parametric_source(p, kind)
+    material = Material.from_params(p)
     levels: list[CertifiedLevel] = []
     reason = f"max_levels = {options.max_levels} reached"
     while len(levels) < options.max_levels:
@@ -232,8 +248,8 @@ def certify_axial(p: ChiselParams, *, kind: str = DEFAULT_KIND,
             reason = stop
             break
         h = options.h0_mm / H_RATIO ** len(levels)
-        estimates = levels[-1].axial_hz if levels else None
-        levels.append(_level(p, kind, h, options, estimates, cache_dir))
+        estimates = levels[-1].axial_hz if levels else estimates_hz
+        levels.append(_level(source, material, h, options, estimates, cache_dir))
         log.info("level %d: h = %.3g mm, %d DOFs, axial %s Hz", len(levels), h,
                  levels[-1].dofs, np.round(levels[-1].axial_hz, 2).tolist())
         if len(levels) >= options.min_levels:
@@ -285,26 +301,33 @@ def certified_gaps(f1d_hz: NDArray[np.float64],
 
 @dataclass(frozen=True, kw_only=True)
 class CertifiedComparison:
-    """Certified 3D axial frequencies and their gaps to both rods (compare's and the study's
+    """Certified 3D axial frequencies and their gaps to the rods (compare's and the study's
     ``certified`` block)."""
 
     frequencies: CertifiedFrequencies  #: the certified 3D values
-    gaps_paper_rod: tuple[CertifiedGap, ...]  #: against the paper's 15-element rod
-    gaps_converged_rod: tuple[CertifiedGap, ...]  #: against the converged rod
+    #: against the converged rod (of a STEP chisel: its own sliced rod)
+    gaps_converged_rod: tuple[CertifiedGap, ...]
+    #: against the paper's 15-element rod; None for a STEP chisel (it has no paper rod)
+    gaps_paper_rod: tuple[CertifiedGap, ...] | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """JSON form (field names in README, "Certified 3D frequencies")."""
-        return {"frequencies": self.frequencies.to_dict(),
-                "gaps_paper_rod": [g.to_dict() for g in self.gaps_paper_rod],
+        paper = None if self.gaps_paper_rod is None else [g.to_dict() for g in
+                                                           self.gaps_paper_rod]
+        return {"frequencies": self.frequencies.to_dict(), "gaps_paper_rod": paper,
                 "gaps_converged_rod": [g.to_dict() for g in self.gaps_converged_rod]}
 
 
-def certified_comparison(p: ChiselParams, *, f1d_paper_hz: NDArray[np.float64],
-                         f1d_converged_hz: NDArray[np.float64],
+def certified_comparison(p: ChiselParams, *, f1d_converged_hz: NDArray[np.float64],
+                         f1d_paper_hz: NDArray[np.float64] | None = None,
                          options: CertifyOptions = CertifyOptions(),
-                         cache_dir: Any = None) -> CertifiedComparison:
-    """:func:`certify_axial` on the default solid, and its gaps to both rods' frequencies."""
-    result = certify_axial(p, options=options, cache_dir=cache_dir)
-    return CertifiedComparison(frequencies=result,
-                               gaps_paper_rod=certified_gaps(f1d_paper_hz, result),
+                         cache_dir: Any = None, source: SolidSource | None = None,
+                         estimates_hz: NDArray[np.float64] | None = None
+                         ) -> CertifiedComparison:
+    """:func:`certify_axial` (on ``source``, default the parametric solid of ``p``) and its
+    gaps to the converged rod's frequencies and, if given, the paper rod's."""
+    result = certify_axial(p, options=options, cache_dir=cache_dir, source=source,
+                           estimates_hz=estimates_hz)
+    paper = None if f1d_paper_hz is None else certified_gaps(f1d_paper_hz, result)
+    return CertifiedComparison(frequencies=result, gaps_paper_rod=paper,
                                gaps_converged_rod=certified_gaps(f1d_converged_hz, result))

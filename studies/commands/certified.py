@@ -1,7 +1,9 @@
-"""``chisel modes --model 3d --rtol R``: axial frequencies refined until their error bar is met.
+"""``chisel modes --model 3d --rtol R [--cad FILE.step]``: axial frequencies refined until
+their error bar is met, and the certified block of ``chisel compare``.
 
 The study is :func:`chisel.studies.certify3d.certify_axial` (graded, curved, deterministic gmsh
-meshes; Richardson error bars with the observed order). The command prints each level (h, DOFs,
+meshes; Richardson error bars with the observed order), on the parametric chisel or on a STEP
+solid (:func:`chisel.studies.cad_input.cad_certified`). The command prints each level (h, DOFs,
 time) and the certified frequencies; it exits 1 with the reason when the memory bound or the
 level limit stopped it before the request was met.
 """
@@ -28,6 +30,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "estimated relative error is below RTOL (e.g. 1e-4)")
     parser.add_argument("--max-levels", type=int, default=d.max_levels,
                         help=f"--rtol: most mesh levels (default {d.max_levels})")
+    parser.add_argument("--h0-mm", type=float, default=d.h0_mm,
+                        help=f"--rtol: target size of the coarsest graded mesh (default "
+                             f"{d.h0_mm:g} mm; each level divides it by sqrt(2))")
 
 
 def options(args: argparse.Namespace) -> Any:
@@ -40,7 +45,7 @@ def options(args: argparse.Namespace) -> Any:
         raise ValueError("--rtol builds its own graded P2 meshes: drop --mesh, --h-mm, --order")
     return CertifyOptions(rtol=args.rtol, n_axial=args.n_axial or CertifyOptions().n_axial,
                           max_memory_gb=args.max_memory_gb or CertifyOptions().max_memory_gb,
-                          max_levels=args.max_levels)
+                          max_levels=args.max_levels, h0_mm=args.h0_mm)
 
 
 def certified_text(data: dict[str, Any]) -> str:
@@ -60,14 +65,24 @@ def certified_text(data: dict[str, Any]) -> str:
             f"{len(data['levels'])} levels, {data['seconds']:.0f} s")
 
 
-def run_certified(args: argparse.Namespace, params: ChiselParams) -> int:
-    """Run the certified refinement; exit 1 if it stopped before ``--rtol`` was met."""
+def run_certified(args: argparse.Namespace, params: ChiselParams, cad: Any = None) -> int:
+    """Run the certified refinement (on the STEP solid ``cad`` if given, its first level's
+    cutoff from its sliced rod); exit 1 if it stopped before ``--rtol`` was met."""
     from chisel.studies.certify3d import certify_axial
 
-    result = certify_axial(params, options=options(args))  # bad input fails before any work
+    opts = options(args)  # bad input fails before any work
+    if cad is None:
+        result = certify_axial(params, options=opts)
+    else:
+        from chisel.studies.cad_input import cad_certified, cad_rod_hz, check_certify_memory
+
+        check_certify_memory(cad, opts)
+        result = cad_certified(cad, params, f1d_hz=cad_rod_hz(cad, params, opts.n_axial),
+                               options=opts).frequencies
     data = result.to_dict()
     if args.json:
-        print_json(args, {"model": "3d", "certified": data})
+        print_json(args, {"model": "3d", "certified": data}
+                   | ({} if cad is None else {"cad": cad.to_dict()}))
     else:
         print(certified_text(data))
     if not result.converged:
@@ -80,24 +95,24 @@ def run_certified(args: argparse.Namespace, params: ChiselParams) -> int:
 def compare_options(args: argparse.Namespace) -> Any:
     """The :class:`CertifyOptions` of ``chisel compare``, or None when it does not certify.
 
-    ``compare`` certifies by default, at ``--rtol`` or else the study's request
-    (:data:`chisel.studies.study.STUDY_RTOL`); not with ``--no-certify``, and not on a ``--cad``
-    solid (the certified path meshes the built-in solid), where an explicit ``--rtol`` is an
-    error. Raises ``ValueError`` on bad input, before any work.
+    ``compare`` certifies by default (the built-in solid or a ``--cad`` one), at ``--rtol`` or
+    else the study's request (:data:`chisel.studies.study.STUDY_RTOL`); not with
+    ``--no-certify``, where an explicit ``--rtol`` is an error. Raises ``ValueError`` on bad
+    input, before any work.
     """
     from chisel.studies.certify3d import CertifyOptions
     from chisel.studies.study import STUDY_RTOL
 
     explicit = args.rtol is not None
-    if args.no_certify or getattr(args, "cad", None) is not None:
+    if args.no_certify:
         if explicit:
-            raise ValueError("--rtol certifies the built-in solid: it cannot be combined with "
-                             + ("--no-certify" if args.no_certify else "--cad"))
+            raise ValueError("--rtol asks for certified 3D frequencies: it cannot be combined "
+                             "with --no-certify")
         return None
     return CertifyOptions(rtol=args.rtol if explicit else STUDY_RTOL,
                           n_axial=args.n_axial or CertifyOptions().n_axial,
                           max_memory_gb=args.max_memory_gb or CertifyOptions().max_memory_gb,
-                          max_levels=args.max_levels)
+                          max_levels=args.max_levels, h0_mm=args.h0_mm)
 
 
 def certified_block(params: ChiselParams, axial: list[dict[str, Any]], options: Any) -> dict:
@@ -116,14 +131,20 @@ def certified_block(params: ChiselParams, axial: list[dict[str, Any]], options: 
 
 
 def certified_compare_text(block: dict[str, Any]) -> str:
-    """The certified part of ``chisel compare`` as text."""
+    """The certified part of ``chisel compare`` as text (a STEP chisel's block has no paper
+    rod: its gaps are to its own sliced rod)."""
+    paper = block["gaps_paper_rod"]
+    head = ("mode", "3D [Hz]", *(() if paper is None else ("3D/paper - 1",)),
+            *(("3D/sliced rod - 1", "sign resolved") if paper is None else
+              ("3D/fine - 1", "sign resolved (fine)")))
     rows = [(g["mode"], f"{g['f3d_hz']:.1f} ± {g['f3d_error_hz']:.1f}",
-             f"{100 * p['gap']:+.3f} ± {100 * p['gap_error']:.3f} %",
-             f"{100 * g['gap']:+.3f} ± {100 * g['gap_error']:.3f} %",
-             "yes" if g["sign_resolved"] else "NO")
-            for g, p in zip(block["gaps_converged_rod"], block["gaps_paper_rod"], strict=True)]
+             *(() if p is None else (_gap(p),)), _gap(g), "yes" if g["sign_resolved"] else "NO")
+            for g, p in zip(block["gaps_converged_rod"],
+                            paper or [None] * len(block["gaps_converged_rod"]), strict=True)]
     f = block["frequencies"]
     return (f"Certified 3D (graded curved P2, {len(f['levels'])} levels, "
-            f"{f['stop_reason']})\n" + format_table(
-                ("mode", "3D [Hz]", "3D/paper - 1", "3D/fine - 1", "sign resolved (fine)"),
-                rows))
+            f"{f['stop_reason']})\n" + format_table(head, rows))
+
+
+def _gap(g: dict[str, Any]) -> str:
+    return f"{100 * g['gap']:+.3f} ± {100 * g['gap_error']:.3f} %"

@@ -146,6 +146,8 @@ def _run_cad_modes(args: argparse.Namespace, params: ChiselParams, cad: Any) -> 
         raise ValueError("--cad takes neither --mesh nor --elements: the rod's sections come "
                          "from the solid's profile (size them with --element-length-mm)")
     options = options_from(ModesOptions, args, _MODES_OPTIONS, model=args.model)
+    if args.rtol is not None:
+        return certified.run_certified(args, params, cad)
     if options.model == "3d":
         from chisel.geometry.mesh import DEFAULT_H_MM
 
@@ -264,34 +266,36 @@ def cad_compare_text(data: dict[str, Any]) -> str:
 
 
 def run_compare(args: argparse.Namespace, params: ChiselParams) -> int:
-    """Run the comparison and print it (``--json``: axial, mac_matrix, area_assumptions, ...)."""
+    """Run the comparison and print it (``--json``: axial, mac_matrix, area_assumptions, ...;
+    ``certified`` unless ``--no-certify``)."""
+    from chisel.geometry.mesh import DEFAULT_H_MM
+    from chisel.studies.cad_input import cad_compare, check_certify_memory
     from chisel.studies.compare import compare_1d_3d
 
     _positive("--h-mm", args.h_mm)
     options = options_from(ModesOptions, args, {"n_axial": "n_axial"}, model="3d")
     damping = damping_options_from_args(args)
-    from chisel.geometry.mesh import DEFAULT_H_MM
-
     certify = certified.compare_options(args)
     cad = read_cad_args(args)
     bound = memory_bound(args.max_memory_gb)
     if cad is None:
         check_solve_memory(params, h_mm=args.h_mm or DEFAULT_H_MM, kind=DEFAULT_KIND, order=2,
                            bound_gb=bound)
+        data = compare_1d_3d(params, h_mm=args.h_mm, n_axial=options.n_axial,
+                             budget=not args.no_budget, damping=damping).to_dict()
+        if certify is not None:
+            data["certified"] = certified.certified_block(params, data["axial"], certify)
     else:
         check_cad_memory(cad, h_mm=args.h_mm or DEFAULT_H_MM, bound_gb=bound)
-        from chisel.studies.cad_input import cad_compare
-
-        data = cad_compare(cad, params, h_mm=args.h_mm, n_axial=options.n_axial)
-        print_json(args, data) if args.json else print(cad_compare_text(data))
+        if certify is not None:
+            check_certify_memory(cad, certify)
+        data = cad_compare(cad, params, h_mm=args.h_mm, n_axial=options.n_axial,
+                           certify=certify)
+    if args.json:
+        print_json(args, data)
         return 0
-    data = compare_1d_3d(params, h_mm=args.h_mm, n_axial=options.n_axial,
-                         budget=not args.no_budget,
-                         damping=damping).to_dict()
+    text = compare_text(data) if cad is None else cad_compare_text(data)
     if certify is not None:
-        data["certified"] = certified.certified_block(params, data["axial"], certify)
-    text = "" if args.json else compare_text(data)
-    if certify is not None and not args.json:
         text += "\n\n" + certified.certified_compare_text(data["certified"])
-    print_json(args, data) if args.json else print(text)
+    print(text)
     return 0
