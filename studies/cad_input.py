@@ -67,9 +67,9 @@ def cad_gauge_z_mm(cad: CadSolid, params: ChiselParams) -> float:
 
 
 def check_cad_memory(cad: CadSolid, *, h_mm: float, bound_gb: float,
-                     order: int | None = 2) -> None:
+                     order: int | None = 2, option: str = "--h-mm") -> None:
     """Refuse meshing ``cad`` at ``h_mm`` (and a P``order`` solve; None: meshing only) above
-    ``bound_gb``.
+    ``bound_gb``; the message names ``h_mm`` as ``option``.
 
     nodes ≈ k(h) · V / h³ with the B-rep volume V and the node densities k measured on the
     chisel (:data:`chisel.geometry.mesh.NODE_DENSITY`), as for the parametric solid.
@@ -82,7 +82,7 @@ def check_cad_memory(cad: CadSolid, *, h_mm: float, bound_gb: float,
     est = MeshEstimate(h_mm=h_mm, volume_mm3=cad.volume_mm3, nodes=int(nodes),
                        edges=int(EDGES_PER_NODE * nodes), tets=int(TETS_PER_NODE * nodes))
     check_estimate_memory(est, order=order, bound_gb=bound_gb,
-                          what=f"--cad {cad.path} at --h-mm {h_mm:g}")
+                          what=f"--cad {cad.path} at {option} {h_mm:g}")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -150,7 +150,8 @@ def check_certify_memory(cad: CadSolid, options: Any) -> None:
     """Refuse certifying ``cad`` (``options``: a ``CertifyOptions``) when its first level, at
     ``h0_mm``, would already exceed ``max_memory_gb`` (:func:`check_cad_memory`); the later
     levels are stopped before they start by the DOFs of the levels done."""
-    check_cad_memory(cad, h_mm=options.h0_mm, bound_gb=options.max_memory_gb)
+    check_cad_memory(cad, h_mm=options.h0_mm, bound_gb=options.max_memory_gb,
+                     option="--h0-mm")
 
 
 def cad_certified(cad: CadSolid, params: ChiselParams, *, f1d_hz: NDArray[np.float64],

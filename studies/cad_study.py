@@ -12,7 +12,10 @@ step cached by :class:`chisel.studies.steps.StepCache` under the file's digest a
    rod shape with the cross-section-averaged 3D u_z, the damping law on both;
 3. 3D convergence: nested refinement (P1, P2) of the solid's base mesh; with ``--quick`` the
    order check on a clamped square prism of the solid's length and mean area;
-4. renders of the axial and first bending modes, A(z), the convergence plots and the gauge
+4. ``certify-3d`` (not with ``--quick``): the axial frequencies on graded curved gmsh meshes of
+   the solid refined until every error bar is below the study's request
+   (:func:`chisel.studies.cad_input.cad_certified`), and their gaps to the converged rod;
+5. renders of the axial and first bending modes, A(z), the convergence plots and the gauge
    strain of the rod after an impact.
 
 What the default study does and this one cannot (no :class:`~chisel.geometry.ChiselParams`
@@ -155,6 +158,26 @@ def _converge_3d(cad: CadSolid, params: ChiselParams, options: StudyOptions, cac
     return Convergence3DResult(solid=f"STEP solid {cad.path.name}", sweeps=tuple(sweeps))
 
 
+def _certified(cad: CadSolid, params: ChiselParams, options: StudyOptions, cache: StepCache,
+               comparison: CadComparison, inputs: dict[str, Any]) -> Any:
+    """The certified 3D frequencies of the solid and their gaps to its sliced rod
+    (:func:`chisel.studies.cad_input.cad_certified`), cached as a step."""
+    from chisel.studies.cad_input import cad_certified
+    from chisel.studies.certify3d import CertifyOptions
+    from chisel.studies.study import STUDY_RTOL
+
+    o = CertifyOptions(rtol=STUDY_RTOL, n_axial=options.n_axial,
+                       max_memory_gb=options.max_memory_gb or CertifyOptions().max_memory_gb)
+    f1d = np.array([a.f1d_hz for a in comparison.axial])
+    result, _ = cache.run(
+        "certify-3d", lambda: cad_certified(cad, params, f1d_hz=f1d, options=o,
+                                            cache_dir=options.mesh_cache),
+        inputs={**inputs, "rtol": o.rtol, "n_axial": o.n_axial,
+                "max_memory_gb": o.max_memory_gb, "f1d": f1d.tolist()},
+        code=(*CODE, "chisel.studies.certify3d"))
+    return result
+
+
 def step_inputs(cad: CadSolid, params: ChiselParams, options: StudyOptions) -> dict[str, dict]:
     """What each step depends on: the file and frame, the material, the gauge, its options."""
     solid = {"cad": cad.digest, "gauge_from_impact_mm": params.gauge_from_impact_mm,
@@ -162,7 +185,7 @@ def step_inputs(cad: CadSolid, params: ChiselParams, options: StudyOptions) -> d
     return {"cad-rod": {**solid, "levels": options.levels_1d, "n_axial": options.n_axial},
             "cad-compare": {**solid, "h_mm": options.h_mm, "n_axial": options.n_axial,
                             "n_bending": options.n_bending, "damping": asdict(options.damping)},
-            "conv3d": solid}
+            "conv3d": solid, "certify-3d": solid}
 
 
 def run_cad_study(cad: CadSolid, params: ChiselParams, options: StudyOptions, *,
@@ -183,10 +206,13 @@ def run_cad_study(cad: CadSolid, params: ChiselParams, options: StudyOptions, *,
         "cad-compare", lambda: _compare(cad, profile, conv1d.frequencies_hz[0], params, options),
         inputs=inputs["cad-compare"], code=CODE)
     conv3d = _converge_3d(cad, params, options, cache, inputs["conv3d"])
+    certified = None if options.quick else _certified(cad, params, options, cache, comparison,
+                                                      inputs["certify-3d"])
     pictures = write_renders(renders, out, gif=options.gif)
     figures = replace(write_cad_figures(profile.rod, comparison.damping_law, conv1d, conv3d, out),
                       area=write_area_figure(profile.sliced, out))
     meta = StudyMeta(options=options, params=params, seconds=time.perf_counter() - start,
                      steps_computed=tuple(cache.computed), steps_loaded=tuple(cache.loaded))
     return CadStudyResult(meta=meta, solid=profile, convergence_1d=conv1d, compare=comparison,
-                          convergence_3d=conv3d, renders=pictures, figures=figures)
+                          convergence_3d=conv3d, renders=pictures, figures=figures,
+                          certified=certified)

@@ -193,6 +193,9 @@ class CadStudyResult:
     figures: Figures  #: the matplotlib figures written
     omitted: tuple[tuple[str, str], ...] = OMITTED  #: default-study steps not run, and why
     gauge_3d: tuple = ()  #: no 3D gauge records on a STEP chisel
+    #: :class:`~chisel.studies.certify3d.CertifiedComparison` against the sliced rod (None with
+    #: ``--quick``)
+    certified: Any = None
 
     def beside_paper(self) -> tuple[BesidePaper, ...]:
         """This chisel's converged rod beside the paper's Table 1: a design change, no error."""
@@ -209,4 +212,5 @@ class CadStudyResult:
             "convergence_3d": self.convergence_3d.to_dict(), "renders": self.renders.to_dict(),
             "figures": self.figures.to_dict(),
             "beside_paper": [x.to_dict() for x in self.beside_paper()],
+            "certified": None if self.certified is None else self.certified.to_dict(),
             "omitted": [{"step": s, "why": w} for s, w in self.omitted]}

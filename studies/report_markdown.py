@@ -156,7 +156,8 @@ def _convergence_section(r: Any) -> list[str]:
 
 
 def _certified_lines(c: Any) -> list[str]:
-    """The certified 3D frequencies and both gaps with their error bars (none if not run)."""
+    """The certified 3D frequencies and their gaps with error bars (none if not run): to both
+    rods, or, on a STEP chisel (no paper rod), to its own sliced rod."""
     if c is None:
         return []
     f = c.frequencies
@@ -164,20 +165,21 @@ def _certified_lines(c: Any) -> list[str]:
                     *[f"axial {k + 1} [Hz]" for k in range(len(f.frequencies_hz))]],
                    [[i + 1, num(lv.h_mm, 2), lv.dofs, sci(lv.volume_rel_error),
                      *[num(x, 2) for x in lv.axial_hz]] for i, lv in enumerate(f.levels)])
-    rows = [[g.mode, f"{num(g.f3d_hz, 1)} ± {num(g.f3d_error_hz, 1)}",
-             f"{pct(g.f3d_error_hz / g.f3d_hz, 3, signed=False)}", num(q, 2),
-             f"{pct(p.gap, 3)} ± {pct(p.gap_error, 3, signed=False)}",
-             "yes" if p.sign_resolved else "NO",
-             f"{pct(g.gap, 3)} ± {pct(g.gap_error, 3, signed=False)}",
-             "yes" if g.sign_resolved else "NO"]
-            for g, p, q in zip(c.gaps_converged_rod, c.gaps_paper_rod, f.orders, strict=True)]
+    rods = [("3D/converged rod - 1", c.gaps_converged_rod)] if c.gaps_paper_rod is None else [
+        ("3D/paper rod - 1", c.gaps_paper_rod), ("3D/converged rod - 1", c.gaps_converged_rod)]
+    rows = [[k + 1, f"{num(f3, 1)} ± {num(e, 1)}", pct(e / f3, 3, signed=False), num(q, 2),
+             *[x for _, gaps in rods for x in (
+                 f"{pct(gaps[k].gap, 3)} ± {pct(gaps[k].gap_error, 3, signed=False)}",
+                 "yes" if gaps[k].sign_resolved else "NO")]]
+            for k, (f3, e, q) in enumerate(zip(f.frequencies_hz, f.errors_hz, f.orders,
+                                               strict=True))]
     return ["### Certified 3D frequencies",
             "Graded, curved (isoparametric P2), deterministic gmsh meshes of the same solid, "
             "refined by 1/sqrt(2) in h; the error bar is twice the Richardson estimate from "
             f"the last three levels with the observed order capped at 2 ({f.stop_reason}, "
             f"request {pct(f.rtol, 3, signed=False)}).", levels,
-            table(["mode", "3D [Hz]", "error bar", "order (h)", "3D/paper rod - 1",
-                   "sign resolved", "3D/converged rod - 1", "sign resolved"], rows)]
+            table(["mode", "3D [Hz]", "error bar", "order (h)",
+                   *[x for name, _ in rods for x in (name, "sign resolved")]], rows)]
 
 
 def _damping_section(r: Any) -> list[str]:

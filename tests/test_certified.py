@@ -203,9 +203,11 @@ def test_bad_rtol_requests_exit_2_before_any_work(argv, capsys):
     (["compare"], "study"),  # certified by default, at the study's request
     (["compare", "--rtol", "2e-4"], 2e-4),
     (["compare", "--no-certify"], None),
-    (["compare", "--cad", "chisel.step"], None),  # the certified path meshes the built-in solid
+    (["compare", "--cad", "chisel.step"], "study"),  # a STEP chisel is certified too
+    (["compare", "--cad", "chisel.step", "--rtol", "5e-3"], 5e-3),
 ])
 def test_compare_certifies_by_default(argv, rtol):
+    from chisel.studies.certify3d import CertifyOptions
     from chisel.studies.cli import build_parser
     from chisel.studies.commands.certified import compare_options
     from chisel.studies.study import STUDY_RTOL
@@ -215,15 +217,16 @@ def test_compare_certifies_by_default(argv, rtol):
         assert options is None
     else:
         assert options.rtol == (STUDY_RTOL if rtol == "study" else rtol)
+        assert options.h0_mm == CertifyOptions().h0_mm
+    coarse = compare_options(build_parser().parse_args([*argv, "--h0-mm", "12"]))
+    assert coarse is None if rtol is None else coarse.h0_mm == 12.0
 
 
-@pytest.mark.parametrize("argv", [["compare", "--rtol", "1e-4", "--no-certify"],
-                                  ["compare", "--rtol", "1e-4", "--cad", "chisel.step"]])
-def test_compare_refuses_an_rtol_it_cannot_honour(argv, capsys):
+def test_compare_refuses_an_rtol_it_cannot_honour(capsys):
     from chisel.studies.cli import main
 
-    assert main(argv) == 2
-    assert "--rtol certifies the built-in solid" in capsys.readouterr().err
+    assert main(["compare", "--rtol", "1e-4", "--no-certify"]) == 2
+    assert "cannot be combined with --no-certify" in capsys.readouterr().err
 
 
 def test_gap_sign_is_resolved_only_when_the_interval_excludes_zero():

@@ -289,3 +289,7 @@ CERTIFIED_EXACT_BAR_REL = 1e-3
 #: h/5.7 rad per element, so more curved tets): measured 3.1e-4 at h = 4 mm (6.2e-4 at 6 mm),
 #: C3D10's 4-point rule being inexact on curved tets; it falls with h.
 CALCULIX_CURVED_SIZED_REL = 5e-4
+#: Singular-edge sample points of a STEP solid against its parametric solid (pairwise distances,
+#: so the frame drops out) [mm]: 1e-12 measured (STEP write/read and read_cad's rotation);
+#: 1e-9 is round-off, far below the 0.5 mm sample spacing a misplaced edge would show.
+STEP_SINGULAR_POINT_MM = 1e-9

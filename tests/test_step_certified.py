@@ -1,0 +1,146 @@
+"""Certified 3D frequencies of a chisel read from STEP: its graded meshes, its singular edges
+found on its own B-rep, the CLI, and agreement with the parametric solid it came from."""
+
+from __future__ import annotations
+
+import json
+
+import cadquery as cq
+import numpy as np
+import pytest
+import tolerances as tol
+from chisel.geometry import ChiselParams
+from chisel.geometry.cad import chisel_solid, export_step
+from chisel.geometry.gmsh_mesh import is_clamp_box
+from chisel.geometry.singular import singular_edges
+from chisel.geometry.step import read_cad
+from chisel.studies.cli import main
+from step_fixtures import other_chisel, write
+
+#: The fixture chisel clamped at its shank top (``--clamp-end max``): its first axial mode
+#: converges smoothly from h = 12 mm. Clamped at its 2.5 mm blade edge (the default) the levels
+#: are pre-asymptotic until h ≈ 5.5 mm (README, "Certified 3D frequencies").
+CERTIFY = ["--cad", "other.step", "--clamp-end", "max", "--rtol", "1e-2", "--h0-mm", "12",
+           "--n-axial", "1"]
+
+
+@pytest.fixture(scope="module")
+def step_dir(tmp_path_factory):
+    path = tmp_path_factory.mktemp("step-certified")
+    write(other_chisel(), path / "other.step")
+    return path
+
+
+def _run(argv, monkeypatch, capsys, step_dir, cache):
+    monkeypatch.chdir(step_dir)
+    monkeypatch.setenv("CHISEL_CACHE", str(cache))  # the two CLI tests share the meshes
+    code = main(argv)
+    return code, capsys.readouterr()
+
+
+@pytest.mark.slow
+def test_compare_certifies_a_step_chisel_against_its_sliced_rod(step_dir, monkeypatch, capsys,
+                                                                shared_mesh_cache):
+    code, out = _run(["compare", *CERTIFY, "--h-mm", "12", "--json"], monkeypatch, capsys,
+                     step_dir, shared_mesh_cache)
+    assert code == 0, out.err
+    data = json.loads(out.out)
+    block, rod_hz = data["certified"], data["axial"][0]["f1d_hz"]
+    f = block["frequencies"]
+    assert len(f["levels"]) == 3 and f["converged"] and f["rtol"] == 1e-2
+    assert [lv["h_mm"] for lv in f["levels"]] == pytest.approx([12.0, 12 / 2**0.5, 6.0])
+    assert all(abs(lv["volume_rel_error"]) < tol.CURVED_VOLUME_REL * 10 for lv in f["levels"])
+    assert 0.0 < f["errors_hz"][0] <= 1e-2 * f["frequencies_hz"][0]
+    assert block["gaps_paper_rod"] is None  # a STEP chisel has no paper rod
+    (gap,) = block["gaps_converged_rod"]  # against its own sliced rod
+    assert gap["f1d_hz"] == rod_hz and gap["f3d_hz"] == f["frequencies_hz"][0]
+    assert gap["gap"] == pytest.approx(gap["f3d_hz"] / rod_hz - 1.0, rel=tol.UNIT_REL)
+    assert gap["gap_error"] == pytest.approx(gap["f3d_error_hz"] / rod_hz, rel=tol.UNIT_REL)
+    assert gap["sign_resolved"] == (abs(gap["gap"]) > gap["gap_error"])
+    assert gap["sign_resolved"] and gap["gap"] < 0.0  # measured -0.70 % ± 0.53 %: 3D is softer
+
+
+@pytest.mark.slow
+def test_modes_rtol_on_a_step_chisel_reruns_to_the_same_certified_values(
+        step_dir, monkeypatch, capsys, shared_mesh_cache):
+    argv = ["modes", "--model", "3d", *CERTIFY, "--json"]
+    runs = []
+    for _ in range(2):  # the second run loads every mesh from the cache
+        code, out = _run(argv, monkeypatch, capsys, step_dir, shared_mesh_cache)
+        assert code == 0, out.err
+        runs.append(json.loads(out.out))
+    first, again = (r["certified"] for r in runs)
+    assert runs[0]["cad"]["clamp_end"] == "max" and len(first["levels"]) == 3
+    np.testing.assert_allclose(again["frequencies_hz"], first["frequencies_hz"],
+                               rtol=tol.RERUN_REL)
+    assert again["errors_hz"] == pytest.approx(first["errors_hz"], rel=tol.RERUN_REL)
+
+
+@pytest.mark.parametrize("argv", [
+    ["compare", "--cad", "other.step", "--h-mm", "12", "--rtol", "5e-4", "--h0-mm", "0.3",
+     "--max-memory-gb", "1"],
+    ["modes", "--model", "3d", "--cad", "other.step", "--rtol", "5e-4", "--h0-mm", "0.3",
+     "--max-memory-gb", "1"],
+    ["modes", "--model", "3d", "--cad", "other.step", "--rtol", "5e-4", "--h0-mm", "-1"],
+    ["modes", "--model", "3d", "--cad", "other.step", "--rtol", "0.5"],
+])
+def test_a_certified_step_request_it_cannot_honour_is_one_line_exit_2(tmp_path, monkeypatch,
+                                                                      capfd, argv):
+    monkeypatch.chdir(tmp_path)
+    write(other_chisel(), tmp_path / "other.step")
+    assert main(argv) == 2
+    captured = capfd.readouterr()
+    lines = (captured.out + captured.err).strip().splitlines()
+    assert len(lines) == 1 and ("h0" in lines[0] or "rtol" in lines[0]), lines
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["other.step"]
+
+
+def _edges(shape, ends):
+    return singular_edges(shape, spacing_mm=0.5,
+                          is_clamp_face=lambda f: is_clamp_box(f.BoundingBox().zmax, ends))
+
+
+def _distances_mm(points):
+    """The sorted pairwise distances of ``points``: equal for two sets a rigid motion apart."""
+    from scipy.spatial.distance import pdist
+
+    return np.sort(pdist(points))
+
+
+@pytest.mark.parametrize(("kind", "reentrant"), [("drawing", 0), ("nominal", 11)])
+def test_singular_edges_found_on_a_step_solid_are_those_of_its_parametric_solid(
+        tmp_path, kind, reentrant):
+    """The drawing's shoulder is filleted and its grooves are capsules: its singular edges are
+    the clamp rim only; the nominal solid adds the shoulder circle and the groove edges."""
+    p = ChiselParams()
+    solid = chisel_solid(p, kind)
+    turned = solid.rotate(cq.Vector(), cq.Vector(0, 1, 0), 90.0)  # read_cad turns it back
+    cad = read_cad(export_step(turned, tmp_path / f"{kind}.step"))
+    ours, theirs = _edges(solid, p), _edges(cad.shape, cad)
+    assert theirs.kinds == ours.kinds and ours.count("clamp") > 0  # the clamp rim
+    assert theirs.count("reentrant") == reentrant
+    np.testing.assert_allclose(np.sort(theirs.lengths_mm), np.sort(ours.lengths_mm),
+                               rtol=tol.ROUND_TRIP_REL)
+    # the same points up to the frame (read_cad centres the centroid axis): same distances
+    assert theirs.points_mm.shape == ours.points_mm.shape
+    assert np.abs(_distances_mm(theirs.points_mm) - _distances_mm(ours.points_mm)).max() \
+        < tol.STEP_SINGULAR_POINT_MM
+    assert np.abs(theirs.points_mm[:, 2].min()) < tol.STEP_SINGULAR_POINT_MM  # rim at z = 0
+
+
+@pytest.mark.slow
+def test_step_certified_values_agree_with_the_parametric_solid_within_their_bars(tmp_path):
+    from chisel.geometry.graded_mesh import step_source
+    from chisel.studies.certify3d import CertifyOptions, certify_axial
+
+    p = ChiselParams()
+    nominal = chisel_solid(p, "nominal")  # the drawing's fillets make its meshes slow
+    cad = read_cad(export_step(nominal.rotate(cq.Vector(), cq.Vector(0, 1, 0), 90.0),
+                               tmp_path / "nominal.step"))
+    options = CertifyOptions(h0_mm=12.0, rtol=1e-2, n_axial=1, max_levels=3)
+    direct = certify_axial(p, kind="nominal", options=options, cache_dir=tmp_path)
+    step = certify_axial(p, source=step_source(cad, p, gauge_z_mm=100.0), options=options,
+                         cache_dir=tmp_path)
+    assert len(step.levels) == len(direct.levels) == 3
+    gap = abs(step.frequencies_hz - direct.frequencies_hz)
+    assert np.all(gap <= np.minimum(step.errors_hz, direct.errors_hz)), (gap, step.errors_hz)
