@@ -4,9 +4,10 @@
 It is about that chisel: the solid as read (file, units, axis, clamp end), its length and mass
 beside its rod's, the sections found on the sliced A(z) and the A(z) plot, the material and
 gauge actually used, the rods against 3D, and this chisel's rod beside the paper's Table 1 as a
-design comparison (not an error). The 3D convergence, damping and render sections are those of
-the default report (:mod:`chisel.studies.report_markdown`); the steps not run are listed with
-the reason.
+design comparison (not an error). The 3D convergence (with the certified 3D frequencies of a
+full study and their gaps to this chisel's own sliced rod), damping and render sections are
+those of the default report (:mod:`chisel.studies.report_markdown`); the steps not run are
+listed with the reason.
 """
 
 from __future__ import annotations

@@ -144,3 +144,28 @@ def test_step_certified_values_agree_with_the_parametric_solid_within_their_bars
     assert len(step.levels) == len(direct.levels) == 3
     gap = abs(step.frequencies_hz - direct.frequencies_hz)
     assert np.all(gap <= np.minimum(step.errors_hz, direct.errors_hz)), (gap, step.errors_hz)
+
+
+def test_a_step_report_prints_its_certified_gaps_to_its_sliced_rod_only():
+    from chisel.studies.certify3d import (
+        CertifiedComparison,
+        CertifiedFrequencies,
+        CertifiedLevel,
+        certified_gaps,
+    )
+    from chisel.studies.commands.certified import certified_compare_text
+    from chisel.studies.report_markdown import _certified_lines
+
+    level = CertifiedLevel(h_mm=6.0, dofs=2000, axial_hz=np.array([4050.0]), mesh_seconds=1.0,
+                           solve_seconds=1.0, volume_rel_error=-2e-5)
+    f = CertifiedFrequencies(
+        levels=(level,) * 3, frequencies_hz=np.array([4050.0]), errors_hz=np.array([20.0]),
+        orders=np.array([1.0]), asymptotic=np.array([False]), rtol=1e-2, converged=True,
+        stop_reason="rtol reached")
+    c = CertifiedComparison(frequencies=f, gaps_converged_rod=certified_gaps(np.array([4000.]), f))
+    text = "\n".join(_certified_lines(c))
+    assert "4050.0 ± 20.0" in text and "+1.250 % ± 0.500 %" in text and "paper" not in text
+    data = json.loads(json.dumps(c.to_dict()))
+    assert data["gaps_paper_rod"] is None
+    cli = certified_compare_text(data)
+    assert "3D/sliced rod - 1" in cli and "+1.250 ± 0.500 %" in cli and "paper" not in cli
