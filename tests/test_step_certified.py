@@ -31,20 +31,12 @@ def step_dir(tmp_path_factory):
     return path
 
 
-def _run(argv, monkeypatch, capsys, step_dir, cache):
-    monkeypatch.chdir(step_dir)
-    monkeypatch.setenv("CHISEL_CACHE", str(cache))  # the two CLI tests share the meshes
-    code = main(argv)
-    return code, capsys.readouterr()
-
-
 @pytest.mark.slow
-def test_compare_certifies_a_step_chisel_against_its_sliced_rod(step_dir, monkeypatch, capsys,
-                                                                shared_mesh_cache):
-    code, out = _run(["compare", *CERTIFY, "--h-mm", "12", "--json"], monkeypatch, capsys,
-                     step_dir, shared_mesh_cache)
-    assert code == 0, out.err
-    data = json.loads(out.out)
+def test_compare_and_modes_certify_a_step_chisel_against_its_sliced_rod(
+        step_dir, monkeypatch, capsys):
+    monkeypatch.chdir(step_dir)
+    assert main(["compare", *CERTIFY, "--h-mm", "12", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
     block, rod_hz = data["certified"], data["axial"][0]["f1d_hz"]
     f = block["frequencies"]
     assert len(f["levels"]) == 3 and f["converged"] and f["rtol"] == 1e-2
@@ -58,22 +50,14 @@ def test_compare_certifies_a_step_chisel_against_its_sliced_rod(step_dir, monkey
     assert gap["gap_error"] == pytest.approx(gap["f3d_error_hz"] / rod_hz, rel=tol.UNIT_REL)
     assert gap["sign_resolved"] == (abs(gap["gap"]) > gap["gap_error"])
     assert gap["sign_resolved"] and gap["gap"] < 0.0  # measured -0.70 % ± 0.53 %: 3D is softer
-
-
-@pytest.mark.slow
-def test_modes_rtol_on_a_step_chisel_reruns_to_the_same_certified_values(
-        step_dir, monkeypatch, capsys, shared_mesh_cache):
-    argv = ["modes", "--model", "3d", *CERTIFY, "--json"]
-    runs = []
-    for _ in range(2):  # the second run loads every mesh from the cache
-        code, out = _run(argv, monkeypatch, capsys, step_dir, shared_mesh_cache)
-        assert code == 0, out.err
-        runs.append(json.loads(out.out))
-    first, again = (r["certified"] for r in runs)
-    assert runs[0]["cad"]["clamp_end"] == "max" and len(first["levels"]) == 3
-    np.testing.assert_allclose(again["frequencies_hz"], first["frequencies_hz"],
+    # modes --rtol on the same solid: the meshes come from the cache, the values again
+    assert main(["modes", "--model", "3d", *CERTIFY, "--json"]) == 0
+    again = json.loads(capsys.readouterr().out)
+    assert again["cad"]["clamp_end"] == "max"
+    np.testing.assert_allclose(again["certified"]["frequencies_hz"], f["frequencies_hz"],
                                rtol=tol.RERUN_REL)
-    assert again["errors_hz"] == pytest.approx(first["errors_hz"], rel=tol.RERUN_REL)
+    assert [lv["dofs"] for lv in again["certified"]["levels"]] == [lv["dofs"] for lv in
+                                                                  f["levels"]]
 
 
 @pytest.mark.parametrize("argv", [
