@@ -153,3 +153,25 @@ def test_a_step_report_prints_its_certified_gaps_to_its_sliced_rod_only():
     assert data["gaps_paper_rod"] is None
     cli = certified_compare_text(data)
     assert "3D/sliced rod - 1" in cli and "+1.250 ± 0.500 %" in cli and "paper" not in cli
+
+
+def test_graded_mesh_of_a_step_chisel_tags_its_end_faces_and_grades_toward_its_own_edges(
+        step_dir, tmp_path):
+    from chisel.geometry.graded_mesh import graded_mesh, step_source
+
+    cad = read_cad(step_dir / "other.step")  # clamped at the 20 x 2.5 mm blade edge
+    mesh = graded_mesh(step_source(cad, ChiselParams(), gauge_z_mm=130.0), h_mm=12.0,
+                       cache_dir=tmp_path)
+
+    def area(tag):
+        a, b, c = (mesh.points_mm[mesh.tags[tag][:, k]] for k in range(3))
+        return 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1).sum()
+
+    assert area("clamp") == pytest.approx(cad.clamp_area_mm2, rel=tol.UNIT_REL)  # a rectangle
+    assert np.all(mesh.points_mm[mesh.tags["clamp"], 2] == 0.0)
+    assert np.abs(mesh.points_mm[mesh.tags["impact"], 2] - cad.total_length_mm).max() < 1e-6
+    assert 0.0 < area("impact") <= cad.impact_area_mm2  # its Ø12 arc by inscribed chords
+    edges = mesh.info["singular_edges"]  # found on the STEP's B-rep: rim, step, flat's end
+    assert edges["clamp"]["length_mm"] == pytest.approx(2 * (20.0 + 2.5), rel=tol.UNIT_REL)
+    assert edges["reentrant"]["edges"] == 2
+    assert mesh.gauge_mm.tolist() == [0.0, 0.0, 130.0] and mesh.info["kind"] == "other.step"
