@@ -279,7 +279,8 @@ def test_cli_modes_3d_and_compare_on_the_same_step_chisel(cad_study, mesh_cache,
     assert [a["f_hz"] for a in modes["axial"]] == pytest.approx(study_f3, rel=1e-9)
     assert modes["cad"]["file"] == step and modes["mesh"]["dofs"] == results["compare"]["mesh"][
         "dofs"]
-    assert main(["compare", "--cad", step, "--h-mm", "8", "--n-axial", "2", "--json"]) == 0
+    assert main(["compare", "--cad", step, "--h-mm", "8", "--n-axial", "2", "--no-certify",
+                 "--json"]) == 0
     rows = json.loads(capsys.readouterr().out)["axial"]
     assert [r["f3d_hz"] for r in rows] == pytest.approx(study_f3, rel=1e-9)
     assert [r["f1d_hz"] for r in rows] == pytest.approx(
