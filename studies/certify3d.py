@@ -192,7 +192,9 @@ def _level(source: SolidSource, material: Any, h_mm: float, options: CertifyOpti
     meshed = time.perf_counter()
     found = find_axial_modes(m, material, n_axial=options.n_axial, order=2,
                              estimates_hz=estimates)
-    volume = mesh_volume_m3(m) / (source.shape.Volume() * MM**3) - 1.0
+    # the CAD volume recorded at meshing: building the solid here would load OpenCascade
+    # (~460 MB resident), more than the finest level's solve needs
+    volume = mesh_volume_m3(m) / (mesh.info["cad_volume_mm3"] * MM**3) - 1.0
     return CertifiedLevel(h_mm=h_mm, dofs=found.n_dofs, axial_hz=found.axial_frequencies_hz,
                           mesh_seconds=meshed - start,
                           solve_seconds=time.perf_counter() - meshed, volume_rel_error=volume)
