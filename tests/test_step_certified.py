@@ -1,0 +1,177 @@
+"""Certified 3D frequencies of a chisel read from STEP: its graded meshes, its singular edges
+found on its own B-rep, the CLI, and agreement with the parametric solid it came from."""
+
+from __future__ import annotations
+
+import json
+
+import cadquery as cq
+import numpy as np
+import pytest
+import tolerances as tol
+from chisel.geometry import ChiselParams
+from chisel.geometry.cad import chisel_solid, export_step
+from chisel.geometry.gmsh_mesh import is_clamp_box
+from chisel.geometry.singular import singular_edges
+from chisel.geometry.step import read_cad
+from chisel.studies.cli import main
+from step_fixtures import other_chisel, write
+
+#: The fixture chisel clamped at its shank top (``--clamp-end max``): its first axial mode
+#: converges smoothly from h = 12 mm. Clamped at its 2.5 mm blade edge (the default) the levels
+#: are pre-asymptotic until h ≈ 5.5 mm (README, "Certified 3D frequencies").
+CERTIFY = ["--cad", "other.step", "--clamp-end", "max", "--rtol", "1e-2", "--h0-mm", "12",
+           "--n-axial", "1"]
+
+
+@pytest.fixture(scope="module")
+def step_dir(tmp_path_factory):
+    path = tmp_path_factory.mktemp("step-certified")
+    write(other_chisel(), path / "other.step")
+    return path
+
+
+@pytest.mark.slow
+def test_compare_and_modes_certify_a_step_chisel_against_its_sliced_rod(
+        step_dir, monkeypatch, capsys):
+    monkeypatch.chdir(step_dir)
+    assert main(["compare", *CERTIFY, "--h-mm", "12", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    block, rod_hz = data["certified"], data["axial"][0]["f1d_hz"]
+    f = block["frequencies"]
+    assert len(f["levels"]) == 3 and f["converged"] and f["rtol"] == 1e-2
+    assert [lv["h_mm"] for lv in f["levels"]] == pytest.approx([12.0, 12 / 2**0.5, 6.0])
+    assert all(abs(lv["volume_rel_error"]) < tol.CURVED_VOLUME_REL * 10 for lv in f["levels"])
+    assert 0.0 < f["errors_hz"][0] <= 1e-2 * f["frequencies_hz"][0]
+    assert block["gaps_paper_rod"] is None  # a STEP chisel has no paper rod
+    (gap,) = block["gaps_converged_rod"]  # against its own sliced rod
+    assert gap["f1d_hz"] == rod_hz and gap["f3d_hz"] == f["frequencies_hz"][0]
+    assert gap["gap"] == pytest.approx(gap["f3d_hz"] / rod_hz - 1.0, rel=tol.UNIT_REL)
+    assert gap["gap_error"] == pytest.approx(gap["f3d_error_hz"] / rod_hz, rel=tol.UNIT_REL)
+    assert gap["sign_resolved"] == (abs(gap["gap"]) > gap["gap_error"])
+    assert gap["sign_resolved"] and gap["gap"] < 0.0  # measured -0.70 % ± 0.53 %: 3D is softer
+    # modes --rtol on the same solid: the meshes come from the cache, the values again
+    assert main(["modes", "--model", "3d", *CERTIFY, "--json"]) == 0
+    again = json.loads(capsys.readouterr().out)
+    assert again["cad"]["clamp_end"] == "max"
+    np.testing.assert_allclose(again["certified"]["frequencies_hz"], f["frequencies_hz"],
+                               rtol=tol.RERUN_REL)
+    assert [lv["dofs"] for lv in again["certified"]["levels"]] == [lv["dofs"] for lv in
+                                                                  f["levels"]]
+
+
+@pytest.mark.parametrize("argv", [
+    ["compare", "--cad", "other.step", "--h-mm", "12", "--rtol", "5e-4", "--h0-mm", "0.3",
+     "--max-memory-gb", "1"],
+    ["modes", "--model", "3d", "--cad", "other.step", "--rtol", "5e-4", "--h0-mm", "0.3",
+     "--max-memory-gb", "1"],
+    ["modes", "--model", "3d", "--cad", "other.step", "--rtol", "5e-4", "--h0-mm", "-1"],
+    ["modes", "--model", "3d", "--cad", "other.step", "--rtol", "0.5"],
+])
+def test_a_certified_step_request_it_cannot_honour_is_one_line_exit_2(tmp_path, monkeypatch,
+                                                                      capfd, argv):
+    monkeypatch.chdir(tmp_path)
+    write(other_chisel(), tmp_path / "other.step")
+    assert main(argv) == 2
+    captured = capfd.readouterr()
+    lines = (captured.out + captured.err).strip().splitlines()
+    assert len(lines) == 1 and ("h0" in lines[0] or "rtol" in lines[0]), lines
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["other.step"]
+
+
+def _edges(shape, ends):
+    return singular_edges(shape, spacing_mm=0.5,
+                          is_clamp_face=lambda f: is_clamp_box(f.BoundingBox().zmax, ends))
+
+
+def _distances_mm(points):
+    """The sorted pairwise distances of ``points``: equal for two sets a rigid motion apart."""
+    from scipy.spatial.distance import pdist
+
+    return np.sort(pdist(points))
+
+
+@pytest.mark.parametrize(("kind", "reentrant"), [("drawing", 0), ("nominal", 11)])
+def test_singular_edges_found_on_a_step_solid_are_those_of_its_parametric_solid(
+        tmp_path, kind, reentrant):
+    """The drawing's shoulder is filleted and its grooves are capsules: its singular edges are
+    the clamp rim only; the nominal solid adds the shoulder circle and the groove edges."""
+    p = ChiselParams()
+    solid = chisel_solid(p, kind)
+    turned = solid.rotate(cq.Vector(), cq.Vector(0, 1, 0), 90.0)  # read_cad turns it back
+    cad = read_cad(export_step(turned, tmp_path / f"{kind}.step"))
+    ours, theirs = _edges(solid, p), _edges(cad.shape, cad)
+    assert theirs.kinds == ours.kinds and ours.count("clamp") > 0  # the clamp rim
+    assert theirs.count("reentrant") == reentrant
+    np.testing.assert_allclose(np.sort(theirs.lengths_mm), np.sort(ours.lengths_mm),
+                               rtol=tol.ROUND_TRIP_REL)
+    # the same points up to the frame (read_cad centres the centroid axis): same distances
+    assert theirs.points_mm.shape == ours.points_mm.shape
+    assert np.abs(_distances_mm(theirs.points_mm) - _distances_mm(ours.points_mm)).max() \
+        < tol.STEP_SINGULAR_POINT_MM
+    assert np.abs(theirs.points_mm[:, 2].min()) < tol.STEP_SINGULAR_POINT_MM  # rim at z = 0
+
+
+@pytest.mark.slow
+def test_step_certified_values_agree_with_the_parametric_solid_within_their_bars(tmp_path):
+    from chisel.geometry.graded_mesh import step_source
+    from chisel.studies.certify3d import CertifyOptions, certify_axial
+
+    p = ChiselParams()
+    nominal = chisel_solid(p, "nominal")  # the drawing's fillets make its meshes slow
+    cad = read_cad(export_step(nominal.rotate(cq.Vector(), cq.Vector(0, 1, 0), 90.0),
+                               tmp_path / "nominal.step"))
+    options = CertifyOptions(h0_mm=12.0, rtol=1e-2, n_axial=1, max_levels=3)
+    direct = certify_axial(p, kind="nominal", options=options, cache_dir=tmp_path)
+    step = certify_axial(p, source=step_source(cad, p, gauge_z_mm=100.0), options=options,
+                         cache_dir=tmp_path)
+    assert len(step.levels) == len(direct.levels) == 3
+    gap = abs(step.frequencies_hz - direct.frequencies_hz)
+    assert np.all(gap <= np.minimum(step.errors_hz, direct.errors_hz)), (gap, step.errors_hz)
+
+
+def test_a_step_report_prints_its_certified_gaps_to_its_sliced_rod_only():
+    from chisel.studies.certify3d import (
+        CertifiedComparison,
+        CertifiedFrequencies,
+        CertifiedLevel,
+        certified_gaps,
+    )
+    from chisel.studies.commands.certified import certified_compare_text
+    from chisel.studies.report_markdown import _certified_lines
+
+    level = CertifiedLevel(h_mm=6.0, dofs=2000, axial_hz=np.array([4050.0]), mesh_seconds=1.0,
+                           solve_seconds=1.0, volume_rel_error=-2e-5)
+    f = CertifiedFrequencies(
+        levels=(level,) * 3, frequencies_hz=np.array([4050.0]), errors_hz=np.array([20.0]),
+        orders=np.array([1.0]), asymptotic=np.array([False]), rtol=1e-2, converged=True,
+        stop_reason="rtol reached")
+    c = CertifiedComparison(frequencies=f, gaps_converged_rod=certified_gaps(np.array([4000.]), f))
+    text = "\n".join(_certified_lines(c))
+    assert "4050.0 ± 20.0" in text and "+1.250 % ± 0.500 %" in text and "paper" not in text
+    data = json.loads(json.dumps(c.to_dict()))
+    assert data["gaps_paper_rod"] is None
+    cli = certified_compare_text(data)
+    assert "3D/sliced rod - 1" in cli and "+1.250 ± 0.500 %" in cli and "paper" not in cli
+
+
+def test_graded_mesh_of_a_step_chisel_tags_its_end_faces_and_grades_toward_its_own_edges(
+        step_dir, tmp_path):
+    from chisel.geometry.graded_mesh import graded_mesh, step_source
+
+    cad = read_cad(step_dir / "other.step")  # clamped at the 20 x 2.5 mm blade edge
+    mesh = graded_mesh(step_source(cad, ChiselParams(), gauge_z_mm=130.0), h_mm=12.0,
+                       cache_dir=tmp_path)
+
+    def area(tag):
+        a, b, c = (mesh.points_mm[mesh.tags[tag][:, k]] for k in range(3))
+        return 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1).sum()
+
+    assert area("clamp") == pytest.approx(cad.clamp_area_mm2, rel=tol.UNIT_REL)  # a rectangle
+    assert np.all(mesh.points_mm[mesh.tags["clamp"], 2] == 0.0)
+    assert np.abs(mesh.points_mm[mesh.tags["impact"], 2] - cad.total_length_mm).max() < 1e-6
+    assert 0.0 < area("impact") <= cad.impact_area_mm2  # its Ø12 arc by inscribed chords
+    edges = mesh.info["singular_edges"]  # found on the STEP's B-rep: rim, step, flat's end
+    assert edges["clamp"]["length_mm"] == pytest.approx(2 * (20.0 + 2.5), rel=tol.UNIT_REL)
+    assert edges["reentrant"]["edges"] == 2
+    assert mesh.gauge_mm.tolist() == [0.0, 0.0, 130.0] and mesh.info["kind"] == "other.step"
