@@ -33,6 +33,7 @@ two levels) exceeds ``max_memory_gb``.
 
 from __future__ import annotations
 
+import gc
 import logging
 import math
 import time
@@ -252,6 +253,10 @@ def certify_axial(p: ChiselParams, *, kind: str = DEFAULT_KIND,
         h = options.h0_mm / H_RATIO ** len(levels)
         estimates = levels[-1].axial_hz if levels else estimates_hz
         levels.append(_level(source, material, h, options, estimates, cache_dir))
+        # a level's modes, bases and mesh sit in reference cycles that Python's collector
+        # (triggered by object counts, not bytes) had not freed when the next level peaked:
+        # collecting here lowered the finest level's peak from 729 to 695 MB at 97k DOFs
+        gc.collect()
         log.info("level %d: h = %.3g mm, %d DOFs, axial %s Hz", len(levels), h,
                  levels[-1].dofs, np.round(levels[-1].axial_hz, 2).tolist())
         if len(levels) >= options.min_levels:
