@@ -21,7 +21,8 @@ from chisel.geometry import ChiselParams
 SHARED_FIXTURES = ("drawing_profile",)
 #: The longest test modules, longest first (measured with ``--durations``), run before the rest.
 LONGEST_FIRST = ("test_sweep_dask.py", "test_study.py", "test_compare.py", "test_area_budget.py",
-                 "test_measurement3d.py", "test_step.py", "test_identify.py", "test_cache.py")
+                 "test_measurement3d.py", "test_step.py", "test_step_certified.py",
+                 "test_identify.py", "test_cache.py")
 #: Threads per xdist worker, exported before the workers start (and so before numpy loads).
 WORKER_THREADS = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
 

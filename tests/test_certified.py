@@ -218,8 +218,23 @@ def test_compare_certifies_by_default(argv, rtol):
     else:
         assert options.rtol == (STUDY_RTOL if rtol == "study" else rtol)
         assert options.h0_mm == CertifyOptions().h0_mm
-    coarse = compare_options(build_parser().parse_args([*argv, "--h0-mm", "12"]))
-    assert coarse is None if rtol is None else coarse.h0_mm == 12.0
+    coarse = [*argv, "--h0-mm", "12"]
+    if rtol is None:  # nothing certified: the level option is refused, not ignored
+        with pytest.raises(ValueError, match="--no-certify"):
+            compare_options(build_parser().parse_args(coarse))
+    else:
+        assert compare_options(build_parser().parse_args(coarse)).h0_mm == 12.0
+
+
+@pytest.mark.parametrize("argv", [["modes", "--model", "3d", "--h0-mm", "4"],
+                                  ["modes", "--model", "1d", "--max-levels", "3"],
+                                  ["compare", "--no-certify", "--max-levels", "3"]])
+def test_level_options_without_certification_exit_2(argv, capsys):
+    from chisel.studies.cli import main
+
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "--h0-mm and --max-levels" in err and len(err.strip().splitlines()) == 1
 
 
 def test_compare_refuses_an_rtol_it_cannot_honour(capsys):

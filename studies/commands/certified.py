@@ -28,11 +28,24 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--rtol", type=float, default=None,
                         help="3D: refine graded curved meshes until every axial frequency's "
                              "estimated relative error is below RTOL (e.g. 1e-4)")
-    parser.add_argument("--max-levels", type=int, default=d.max_levels,
+    parser.add_argument("--max-levels", type=int, default=None,
                         help=f"--rtol: most mesh levels (default {d.max_levels})")
-    parser.add_argument("--h0-mm", type=float, default=d.h0_mm,
+    parser.add_argument("--h0-mm", type=float, default=None,
                         help=f"--rtol: target size of the coarsest graded mesh (default "
                              f"{d.h0_mm:g} mm; each level divides it by sqrt(2))")
+
+
+def _levels(args: argparse.Namespace) -> dict[str, Any]:
+    """``--max-levels`` and ``--h0-mm`` as given (unset ones keep CertifyOptions' defaults)."""
+    given = {"max_levels": args.max_levels, "h0_mm": args.h0_mm}
+    return {k: v for k, v in given.items() if v is not None}
+
+
+def refuse_level_options(args: argparse.Namespace, why: str) -> None:
+    """Raise ``ValueError`` if ``--max-levels`` or ``--h0-mm`` was given where nothing is
+    certified (``why``), instead of ignoring it."""
+    if _levels(args):
+        raise ValueError(f"--h0-mm and --max-levels shape the certified refinement: {why}")
 
 
 def options(args: argparse.Namespace) -> Any:
@@ -45,7 +58,7 @@ def options(args: argparse.Namespace) -> Any:
         raise ValueError("--rtol builds its own graded P2 meshes: drop --mesh, --h-mm, --order")
     return CertifyOptions(rtol=args.rtol, n_axial=args.n_axial or CertifyOptions().n_axial,
                           max_memory_gb=args.max_memory_gb or CertifyOptions().max_memory_gb,
-                          max_levels=args.max_levels, h0_mm=args.h0_mm)
+                          **_levels(args))
 
 
 def certified_text(data: dict[str, Any]) -> str:
@@ -108,11 +121,12 @@ def compare_options(args: argparse.Namespace) -> Any:
         if explicit:
             raise ValueError("--rtol asks for certified 3D frequencies: it cannot be combined "
                              "with --no-certify")
+        refuse_level_options(args, "they cannot be combined with --no-certify")
         return None
     return CertifyOptions(rtol=args.rtol if explicit else STUDY_RTOL,
                           n_axial=args.n_axial or CertifyOptions().n_axial,
                           max_memory_gb=args.max_memory_gb or CertifyOptions().max_memory_gb,
-                          max_levels=args.max_levels, h0_mm=args.h0_mm)
+                          **_levels(args))
 
 
 def certified_block(params: ChiselParams, axial: list[dict[str, Any]], options: Any) -> dict:

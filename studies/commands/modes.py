@@ -120,6 +120,7 @@ def run_modes(args: argparse.Namespace, params: ChiselParams) -> int:
         return _run_cad_modes(args, params, cad)
     if args.rtol is not None:
         return certified.run_certified(args, params)
+    certified.refuse_level_options(args, "they need --rtol")
     options = options_from(ModesOptions, args, _MODES_OPTIONS, model=args.model)
     _check_mode_files(args)
     if options.model == "1d":
@@ -148,6 +149,7 @@ def _run_cad_modes(args: argparse.Namespace, params: ChiselParams, cad: Any) -> 
     options = options_from(ModesOptions, args, _MODES_OPTIONS, model=args.model)
     if args.rtol is not None:
         return certified.run_certified(args, params, cad)
+    certified.refuse_level_options(args, "they need --rtol")
     if options.model == "3d":
         from chisel.geometry.mesh import DEFAULT_H_MM
 
