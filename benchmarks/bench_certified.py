@@ -163,6 +163,10 @@ def report_fine(ours: dict, fine: list[dict]) -> str:
             cells.append(f"{c:.2f} ({(c - f) / e:+.2f} ε, {where})")
         lines.append(f"  h {r['h_mm']:.3g} mm, {r['dofs']} dofs, {r['wall_s']:.1f} s, "
                      f"{r['peak_mb']:.0f} MB: " + "; ".join(cells))
+        lines.append("    ours on that mesh " + " ".join(f"{f:.2f}" for f in r["ours_hz"])
+                     + ", ccx/ours − 1: " + " ".join(
+                         f"{c / f - 1:+.1e}" for c, f in zip(r["axial_hz"], r["ours_hz"],
+                                                              strict=True)))
     return "\n".join(lines)
 
 
