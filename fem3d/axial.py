@@ -30,7 +30,6 @@ from typing import Any
 
 import numpy as np
 from chisel.fem3d.classify import AXIAL_MIN, ModeClasses, classify_modes
-from chisel.fem3d.factor import count_eigenvalues_below
 from chisel.fem3d.forms import Material
 from chisel.fem3d.modal import (
     Assembly,
@@ -38,6 +37,7 @@ from chisel.fem3d.modal import (
     ModalSolveError,
     Modes3D,
     assemble,
+    count_modes_below,
     modes_from_assembly,
 )
 from numpy.typing import NDArray
@@ -137,17 +137,6 @@ def quarter_wave_estimates_hz(assembly: Assembly, n: int) -> NDArray[np.float64]
     length, c = float(z.max() - z.min()), assembly.material.bar_wave_speed
     k = np.arange(1, n + 1)
     return (2 * k - 1) * c / (4 * length) if assembly.fixed_dofs.size else k * c / (2 * length)
-
-
-def _count_below(assembly: Assembly, cutoff_hz: float) -> tuple[float, int]:
-    """(cutoff, inertia count) with the cutoff nudged up if it sits on an eigenvalue."""
-    K, M = assembly.stiffness_upper, assembly.mass_upper
-    for _ in range(4):
-        try:
-            return cutoff_hz, count_eigenvalues_below(K, M, (2 * math.pi * cutoff_hz) ** 2)
-        except RuntimeError:
-            cutoff_hz *= 1.001
-    raise ModalSolveError(f"no reliable inertia count near {cutoff_hz:.6g} Hz")
 
 
 def axial_groups(classes: ModeClasses, frequencies_hz: NDArray) -> list[tuple[int, ...]]:
@@ -259,7 +248,7 @@ def _below_cutoff(assembly: Assembly, cutoff_hz: float, factorization: str,
     ``info`` accumulates the wall times.
     """
     start = time.perf_counter()
-    cutoff_hz, count = _count_below(assembly, cutoff_hz)
+    cutoff_hz, count = count_modes_below(assembly, cutoff_hz)
     log.info("cutoff %.0f Hz: %d eigenvalues below (inertia)", cutoff_hz, count)
     counted = time.perf_counter()
     n_rigid = 0 if assembly.fixed_dofs.size else 6

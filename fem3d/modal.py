@@ -15,6 +15,9 @@ Public API (stable; used by ``studies``)
     factorization of K − σM (PARDISO by default), M-orthonormal.
 ``modes_from_assembly(assembly, *, n_modes, ...) -> Modes3D``
     The same on an existing assembly (no second assembly when more modes are needed).
+``count_modes_below(assembly, cutoff_hz) -> (cutoff_hz, count)``
+    How many eigenvalues lie below a cutoff (Sylvester inertia), the completeness proof of
+    :mod:`chisel.fem3d.axial` and :mod:`chisel.fem3d.response`.
 :class:`Modes3D`
     ``eigenvalues`` (ω² [rad²/s²]), ``frequencies_hz``, ``shapes`` (basis.N, n) with zeros on
     the clamp, ``residuals`` (‖Kx − ω²Mx‖/‖Kx‖), ``orthogonality_error`` (max |ΦᵀMΦ − I|),
@@ -46,6 +49,7 @@ import numpy as np
 import scipy.sparse as sp
 from chisel.fem3d import kernels
 from chisel.fem3d.factor import (
+    count_eigenvalues_below,
     factorize,
     full_from_upper,
     single_threaded_blas,
@@ -337,6 +341,24 @@ def _lanczos(K, M, *, k: int, sigma: float, factorization: str) -> tuple[NDArray
             "lanczos_s": time.perf_counter() - factored, "n_solves": factor.n_solves}
     order = np.argsort(w2)
     return w2[order], X[:, order], info
+
+
+def count_modes_below(assembly: Assembly, cutoff_hz: float) -> tuple[float, int]:
+    """(cutoff [Hz], number of eigenvalues below it) by the inertia of K − (2π f_cut)² M, the
+    cutoff nudged up by 0.1 % (at most 3 times) while it sits on an eigenvalue.
+
+    Raises
+    ------
+    ModalSolveError
+        If no nudged cutoff gave a reliable count (PARDISO perturbed pivots every time).
+    """
+    K, M = assembly.stiffness_upper, assembly.mass_upper
+    for _ in range(4):
+        try:
+            return cutoff_hz, count_eigenvalues_below(K, M, (2 * math.pi * cutoff_hz) ** 2)
+        except RuntimeError:
+            cutoff_hz *= 1.001
+    raise ModalSolveError(f"no reliable inertia count near {cutoff_hz:.6g} Hz")
 
 
 def _fix_signs(X: NDArray[np.float64]) -> NDArray[np.float64]:

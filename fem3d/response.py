@@ -38,8 +38,13 @@ from dataclasses import dataclass
 
 import numpy as np
 from chisel.damping import RayleighCoefficients, damped_modes
-from chisel.fem3d.factor import count_eigenvalues_below
-from chisel.fem3d.modal import Assembly, ModalSolveError, Modes3D, modes_from_assembly
+from chisel.fem3d.modal import (
+    Assembly,
+    ModalSolveError,
+    Modes3D,
+    count_modes_below,
+    modes_from_assembly,
+)
 from numpy.typing import ArrayLike, NDArray
 
 log = logging.getLogger(__name__)
@@ -135,15 +140,7 @@ def modes_below(assembly: Assembly, cutoff_hz: float, *, factorization: str = "p
     """
     if not cutoff_hz > 0.0:
         raise ValueError(f"cutoff must be > 0 Hz, got {cutoff_hz}")
-    K, M = assembly.stiffness_upper, assembly.mass_upper
-    for _ in range(4):
-        try:
-            count = count_eigenvalues_below(K, M, (2 * math.pi * cutoff_hz) ** 2)
-            break
-        except RuntimeError:
-            cutoff_hz *= 1.001  # the shift sat on an eigenvalue
-    else:
-        raise ModalSolveError(f"no reliable inertia count near {cutoff_hz:.6g} Hz")
+    cutoff_hz, count = count_modes_below(assembly, cutoff_hz)
     n_rigid = 0 if assembly.fixed_dofs.size else 6
     if count - n_rigid < 1:
         raise ValueError(f"no elastic mode below the cutoff {cutoff_hz:.6g} Hz")
