@@ -382,13 +382,11 @@ class SolidSource:
 def parametric_source(p: ChiselParams, kind: str = DEFAULT_KIND) -> SolidSource:
     """The parametric solid ``kind`` of ``p`` (:func:`chisel.geometry.cad.chisel_solid`)."""
     from chisel.geometry.cad import chisel_solid
-    from chisel.geometry.params import MM
-    from chisel.geometry.sections import gauge_z
+    from chisel.geometry.mesh import axis_gauge_mm
 
     check_kind(kind)
     return SolidSource(params=p, kind=kind, ends=p, label=kind,
-                       gauge_mm=(0.0, 0.0, gauge_z(p) / MM),
-                       build=lambda: chisel_solid(p, kind))
+                       gauge_mm=tuple(axis_gauge_mm(p)), build=lambda: chisel_solid(p, kind))
 
 
 def step_source(cad: CadSolid, params: ChiselParams, *, gauge_z_mm: float) -> SolidSource:

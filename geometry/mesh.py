@@ -116,10 +116,15 @@ def mesh_solid(p: ChiselParams, *, h_mm: float = DEFAULT_H_MM, kind: str = DEFAU
     return with_gauge(mesh, p)
 
 
+def axis_gauge_mm(p: ChiselParams) -> NDArray[np.float64]:
+    """The gauge point of chisel ``p`` on its axis, (3,) [mm]."""
+    return np.array([0.0, 0.0, gauge_z(p) / MM])
+
+
 def with_gauge(mesh: TetMesh, p: ChiselParams) -> TetMesh:
     """``mesh`` with ``gauge_mm`` set to the gauge on the axis of chisel ``p``."""
     return TetMesh(points_mm=mesh.points_mm, tets=mesh.tets, tags=mesh.tags,
-                   gauge_mm=np.array([0.0, 0.0, gauge_z(p) / MM]), info=mesh.info)
+                   gauge_mm=axis_gauge_mm(p), info=mesh.info)
 
 
 def build_solid(p: ChiselParams, kind: str) -> Any:

@@ -41,6 +41,16 @@ def _levels(args: argparse.Namespace) -> dict[str, Any]:
     return {k: v for k, v in given.items() if v is not None}
 
 
+def _certify_options(args: argparse.Namespace, rtol: float) -> Any:
+    """The :class:`CertifyOptions` of the command line at ``rtol`` (unset options keep their
+    defaults)."""
+    from chisel.studies.certify3d import CertifyOptions
+
+    d = CertifyOptions()
+    return CertifyOptions(rtol=rtol, n_axial=args.n_axial or d.n_axial,
+                          max_memory_gb=args.max_memory_gb or d.max_memory_gb, **_levels(args))
+
+
 def refuse_level_options(args: argparse.Namespace, why: str) -> None:
     """Raise ``ValueError`` if ``--max-levels`` or ``--h0-mm`` was given where nothing is
     certified (``why``), instead of ignoring it."""
@@ -50,15 +60,12 @@ def refuse_level_options(args: argparse.Namespace, why: str) -> None:
 
 def options(args: argparse.Namespace) -> Any:
     """The :class:`CertifyOptions` of the command line (raises ``ValueError`` on bad input)."""
-    from chisel.studies.certify3d import CertifyOptions
 
     if args.model != "3d":
         raise ValueError("--rtol needs --model 3d (the 1D rod is solved exactly per mesh)")
     if args.mesh is not None or args.h_mm is not None or args.order not in (None, 2):
         raise ValueError("--rtol builds its own graded P2 meshes: drop --mesh, --h-mm, --order")
-    return CertifyOptions(rtol=args.rtol, n_axial=args.n_axial or CertifyOptions().n_axial,
-                          max_memory_gb=args.max_memory_gb or CertifyOptions().max_memory_gb,
-                          **_levels(args))
+    return _certify_options(args, args.rtol)
 
 
 def certified_text(data: dict[str, Any]) -> str:
@@ -113,7 +120,6 @@ def compare_options(args: argparse.Namespace) -> Any:
     ``--no-certify``, where an explicit ``--rtol`` is an error. Raises ``ValueError`` on bad
     input, before any work.
     """
-    from chisel.studies.certify3d import CertifyOptions
     from chisel.studies.study import STUDY_RTOL
 
     explicit = args.rtol is not None
@@ -123,10 +129,7 @@ def compare_options(args: argparse.Namespace) -> Any:
                              "with --no-certify")
         refuse_level_options(args, "they cannot be combined with --no-certify")
         return None
-    return CertifyOptions(rtol=args.rtol if explicit else STUDY_RTOL,
-                          n_axial=args.n_axial or CertifyOptions().n_axial,
-                          max_memory_gb=args.max_memory_gb or CertifyOptions().max_memory_gb,
-                          **_levels(args))
+    return _certify_options(args, args.rtol if explicit else STUDY_RTOL)
 
 
 def certified_block(params: ChiselParams, axial: list[dict[str, Any]], options: Any) -> dict:
