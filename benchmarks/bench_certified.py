@@ -48,7 +48,7 @@ def _peak_mb() -> float:
 def child_ours(rtol: float, cache: str) -> dict:
     """One certified run (what ``chisel modes --model 3d --rtol`` does), timed."""
     from chisel.geometry import ChiselParams
-    from chisel.studies.certify3d import CertifyOptions, certify_axial
+    from chisel.studies.convergence.certified import CertifyOptions, certify_axial
 
     start = time.perf_counter()
     result = certify_axial(ChiselParams(), options=CertifyOptions(rtol=rtol), cache_dir=cache)

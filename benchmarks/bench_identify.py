@@ -56,7 +56,7 @@ import scipy.linalg
 from chisel.damping.identify import IdentifyOptions, fit_window, identify
 from chisel.damping.records import Record, load_record
 from chisel.damping.timefit import nuisance_columns
-from chisel.studies.output import format_table
+from chisel.studies.report.output import format_table
 from labrecords import (  # the script's own folder
     FS,
     LabCase,

@@ -18,7 +18,7 @@ from concurrent.futures import ProcessPoolExecutor
 
 from chisel.geometry import ChiselParams
 from chisel.geometry.mesh import MESHERS, build_mesh, mesh_report
-from chisel.studies.output import format_table
+from chisel.studies.report.output import format_table
 
 
 def _run(mesher: str, kind: str, h_mm: float) -> dict[str, float]:

@@ -26,8 +26,8 @@ import time
 from pathlib import Path
 
 from chisel.geometry import ChiselParams
-from chisel.studies.sweep_run import RunOptions, dask_client, run_sweep
-from chisel.studies.sweep_spec import parse_spec
+from chisel.studies.sweep.run import RunOptions, dask_client, run_sweep
+from chisel.studies.sweep.spec import parse_spec
 
 GRIDS_3D = {4: ([130.0, 150.0], [25.0, 35.0]),
             8: ([120.0, 133.0, 147.0, 160.0], [25.0, 35.0]),

@@ -17,8 +17,8 @@ CHILD = """
 import json, sys, time
 from chisel.fem3d.forms import Material
 from chisel.fem3d.mesh import box_tet_mesh
-from chisel.studies.convergence3d import solve_axial
-from chisel.studies.refine import refined
+from chisel.studies.convergence.nested import solve_axial
+from chisel.geometry.refine import refined
 order, level = int(sys.argv[1]), int(sys.argv[2])
 mesh = refined(box_tet_mesh(width_mm=8.9, depth_mm=8.9, length_mm=230.9, cells=(2, 2, 24)), level)
 t = time.perf_counter()
@@ -43,7 +43,7 @@ def measure(order: int, level: int) -> dict:
 
 
 def main() -> None:
-    from chisel.studies.convergence3d import memory_estimate_gb
+    from chisel.studies.convergence.nested import memory_estimate_gb
 
     print(f"{'order':>5} {'level':>5} {'DOFs':>8} {'solve s':>8} {'peak GB':>8} "
           f"{'estimate GB':>11} {'est/peak':>8}")

@@ -75,7 +75,7 @@ def check_cad_memory(cad: CadSolid, *, h_mm: float, bound_gb: float,
     chisel (:data:`chisel.geometry.mesh.NODE_DENSITY`), as for the parametric solid.
     """
     from chisel.geometry.mesh import EDGES_PER_NODE, NODE_DENSITY, TETS_PER_NODE, MeshEstimate
-    from chisel.studies.guards import check_estimate_memory
+    from chisel.studies.memory import check_estimate_memory
 
     hs, ks = zip(*NODE_DENSITY, strict=True)
     nodes = float(np.interp(h_mm, hs, ks)) * cad.volume_mm3 / h_mm**3
@@ -158,9 +158,9 @@ def cad_certified(cad: CadSolid, params: ChiselParams, *, f1d_hz: NDArray[np.flo
                   options: Any, cache_dir: str | Path | None = None) -> Any:
     """The certified 3D axial frequencies of ``cad`` (``options``: a ``CertifyOptions``) and
     their gaps to its sliced rod's ``f1d_hz`` (also the first level's cutoff estimates), as a
-    :class:`~chisel.studies.certify3d.CertifiedComparison` without paper-rod gaps."""
+    :class:`~chisel.studies.convergence.certified.CertifiedComparison` without paper-rod gaps."""
     from chisel.geometry.graded_mesh import step_source
-    from chisel.studies.certify3d import certified_comparison
+    from chisel.studies.convergence.certified import certified_comparison
 
     source = step_source(cad, params, gauge_z_mm=cad_gauge_z_mm(cad, params))
     return certified_comparison(params, f1d_converged_hz=f1d_hz, options=options,

@@ -7,7 +7,7 @@ step cached by :class:`chisel.studies.steps.StepCache` under the file's digest a
 1. ``cad-rod``: A(z) sliced on the B-rep (:func:`chisel.geometry.slicing.sliced_profile`), the
    sections found on it, the converged rod (elements of at most 1 mm, the gauge a node), and
    the rod from :data:`COARSE_ELEMENT_MM` elements halved ``levels_1d − 1`` times (1D
-   convergence, :func:`chisel.studies.convergence.analyse`);
+   convergence, :func:`chisel.studies.convergence.richardson.analyse`);
 2. ``cad-compare``: the 3D solid (P2) against the converged rod: axial frequencies, MAC of the
    rod shape with the cross-section-averaged 3D u_z, the damping law on both;
 3. 3D convergence: nested refinement (P1, P2) of the solid's base mesh; with ``--quick`` the
@@ -45,9 +45,9 @@ from chisel.studies.cad_study_types import (
     CadProfile,
     CadStudyResult,
 )
-from chisel.studies.convergence import ConvergenceResult
-from chisel.studies.convergence3d import Convergence3DResult
-from chisel.studies.render import RenderSet
+from chisel.studies.convergence.nested import Convergence3DResult
+from chisel.studies.convergence.richardson import ConvergenceResult
+from chisel.studies.report.render import RenderSet
 from chisel.studies.steps import MATERIAL_FIELDS, StepCache
 from chisel.studies.study import StudyMeta, StudyOptions
 from numpy.typing import NDArray
@@ -58,8 +58,8 @@ COARSE_ELEMENT_MM = 16.0  #: element length of the coarsest rod of the 1D conver
 CODE = ("chisel.geometry", "chisel.fem1d", "chisel.fem3d", "chisel.damping",
         "chisel.studies.cad_input", "chisel.studies.cad_study", "chisel.studies.cad_study_types",
         "chisel.studies.compare",
-        "chisel.studies.convergence", "chisel.studies.mac", "chisel.studies.render",
-        "chisel.studies.modeset", "chisel.studies.damping_law")
+        "chisel.studies.convergence.richardson", "chisel.studies.numerics", "chisel.studies.report.render",
+        "chisel.studies.report.modeset", "chisel.studies.damping_law")
 def cad_profile(cad: CadSolid, params: ChiselParams) -> CadProfile:
     """Slice ``cad`` and build its converged rod."""
     from chisel.fem1d.sliced import rod_mass_kg
@@ -76,7 +76,7 @@ def rod_convergence(sliced: SlicedProfile, params: ChiselParams, *, gauge_z_mm: 
                     levels: int, n_modes: int) -> ConvergenceResult:
     """The sliced rod with elements of :data:`COARSE_ELEMENT_MM` / 2^k, k = 0 … levels−1."""
     from chisel.fem1d.sliced import sliced_rod
-    from chisel.studies.convergence import rod_sequence_convergence
+    from chisel.studies.convergence.richardson import rod_sequence_convergence
 
     def rods() -> Iterator[tuple[str, Rod]]:
         for k in range(levels):
@@ -96,12 +96,12 @@ def _compare(cad: CadSolid, profile: CadProfile, coarse_hz: NDArray, params: Chi
              options: StudyOptions) -> tuple[CadComparison, RenderSet]:
     from chisel.fem1d import rod_modes
     from chisel.fem3d import Material, find_axial_modes
+    from chisel.geometry.refine import mesh_digest
     from chisel.studies.cad_input import mesh_cad
     from chisel.studies.compare import N_SLABS, mesh_info, modal_damping, rod_shapes_at
     from chisel.studies.damping_law import resolve_damping
-    from chisel.studies.mac import mac_matrix
-    from chisel.studies.refine import mesh_digest
-    from chisel.studies.render import pick_modes
+    from chisel.studies.numerics import mac_matrix
+    from chisel.studies.report.render import pick_modes
 
     r1 = rod_modes(profile.rod, options.n_axial)
     log.info("meshing %s at h = %g mm", cad.path.name, options.h_mm,
@@ -134,9 +134,9 @@ def _converge_3d(cad: CadSolid, params: ChiselParams, options: StudyOptions, cac
                  inputs: dict[str, Any]) -> Convergence3DResult:
     """The prism check (``--quick``) or the nested refinement of the solid's base mesh."""
     from chisel.fem3d.forms import Material
+    from chisel.geometry.refine import mesh_digest
     from chisel.studies.cad_input import mesh_cad
-    from chisel.studies.convergence3d import check_memory, refinement_sweep
-    from chisel.studies.refine import mesh_digest
+    from chisel.studies.convergence.nested import check_memory, refinement_sweep
     from chisel.studies.study import prism_check
 
     material = Material.from_params(params)
@@ -163,7 +163,7 @@ def _certified(cad: CadSolid, params: ChiselParams, options: StudyOptions, cache
     """The certified 3D frequencies of the solid and their gaps to its sliced rod
     (:func:`chisel.studies.cad_input.cad_certified`), cached as a step."""
     from chisel.studies.cad_input import cad_certified
-    from chisel.studies.certify3d import CertifyOptions
+    from chisel.studies.convergence.certified import CertifyOptions
     from chisel.studies.study import STUDY_RTOL
 
     o = CertifyOptions(rtol=STUDY_RTOL, n_axial=options.n_axial,
@@ -174,7 +174,7 @@ def _certified(cad: CadSolid, params: ChiselParams, options: StudyOptions, cache
                                             cache_dir=options.mesh_cache),
         inputs={**inputs, "rtol": o.rtol, "n_axial": o.n_axial,
                 "max_memory_gb": o.max_memory_gb, "f1d": f1d.tolist()},
-        code=(*CODE, "chisel.studies.certify3d"))
+        code=(*CODE, "chisel.studies.convergence.certified"))
     return result
 
 
@@ -191,7 +191,7 @@ def step_inputs(cad: CadSolid, params: ChiselParams, options: StudyOptions) -> d
 def run_cad_study(cad: CadSolid, params: ChiselParams, options: StudyOptions, *,
                   cache: StepCache, out: Path) -> CadStudyResult:
     """Run every step on ``cad`` (cached) and write the renders and figures into ``out``."""
-    from chisel.studies.pictures import write_area_figure, write_cad_figures, write_renders
+    from chisel.studies.report.figures import write_area_figure, write_cad_figures, write_renders
 
     start = time.perf_counter()
     inputs = step_inputs(cad, params, options)

@@ -2,7 +2,7 @@
 
 Frozen and keyword-only, numbers and strings only (no shape or solver objects beyond the
 data-only rod and profile), so the study's step cache can keep them; each has one ``to_dict``
-(``results.json``), and the report (:mod:`chisel.studies.report_cad`) reads the same objects.
+(``results.json``), and the report (:mod:`chisel.studies.report.markdown_cad`) reads the same objects.
 """
 
 from __future__ import annotations
@@ -14,12 +14,12 @@ import numpy as np
 from chisel.fem1d import Rod
 from chisel.geometry.slicing import SlicedProfile
 from chisel.geometry.step import CadSolid
-from chisel.studies.compare_types import MeshInfo, ModalDamping
-from chisel.studies.convergence import ConvergenceResult
-from chisel.studies.convergence3d import Convergence3DResult
+from chisel.studies.comparison import MeshInfo, ModalDamping
+from chisel.studies.convergence.nested import Convergence3DResult
+from chisel.studies.convergence.richardson import ConvergenceResult
 from chisel.studies.damping_law import DampingLaw
-from chisel.studies.output import context
-from chisel.studies.pictures import Figures, RenderedModes
+from chisel.studies.report.figures import Figures, RenderedModes
+from chisel.studies.report.output import context
 from chisel.studies.study import StudyMeta
 from numpy.typing import NDArray
 
@@ -193,7 +193,7 @@ class CadStudyResult:
     figures: Figures  #: the matplotlib figures written
     omitted: tuple[tuple[str, str], ...] = OMITTED  #: default-study steps not run, and why
     gauge_3d: tuple = ()  #: no 3D gauge records on a STEP chisel
-    #: :class:`~chisel.studies.certify3d.CertifiedComparison` against the sliced rod (None with
+    #: :class:`~chisel.studies.convergence.certified.CertifiedComparison` against the sliced rod (None with
     #: ``--quick``)
     certified: Any = None
 

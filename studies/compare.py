@@ -6,7 +6,7 @@ For the first ``n_axial`` axial modes it returns a :class:`Comparison`:
   axial modes found by energy, :func:`chisel.fem3d.axial.find_axial_modes`), with
   rel_diff = f_3D/f_1D − 1, the same against the converged rod
   (:func:`chisel.fem1d.converged_rod`), and the MAC of the mode shapes;
-* ``mac_matrix``: MAC(φ_1D,i, ū_3D,j) (:mod:`chisel.studies.mac`) of the rod shape and the 3D
+* ``mac_matrix``: MAC(φ_1D,i, ū_3D,j) (:mod:`chisel.studies.numerics`) of the rod shape and the 3D
   cross-section-averaged u_z(z), both sampled at the 3D slab centres;
 * ``area_assumptions``: the converged rod with the nominal areas, with each section's areas
   replaced by those sliced on the CAD solid and with all of them, and the share of the 1D–3D
@@ -35,7 +35,7 @@ from chisel.fem3d.forms import Material
 from chisel.geometry import SECTION_NAMES, AreaProfile, ChiselParams, chisel_sections
 from chisel.geometry.sections import nominal_profile
 from chisel.studies.budget import error_budget
-from chisel.studies.compare_types import (
+from chisel.studies.comparison import (
     AreaAssumptions,
     AreaCase,
     AxialPair,
@@ -45,7 +45,7 @@ from chisel.studies.compare_types import (
     Neighbour,
 )
 from chisel.studies.damping_law import DampingLawOptions, resolve_damping
-from chisel.studies.mac import mac_matrix
+from chisel.studies.numerics import mac_matrix
 from numpy.typing import NDArray
 
 log = logging.getLogger(__name__)
@@ -174,7 +174,7 @@ def compare_with_modes(
     measured
         A(z) sliced on a CAD solid (default: the drawing solid's B-rep,
         :func:`chisel.geometry.slicing.sliced_profile`, and then the result also carries the
-        :mod:`chisel.studies.area_budget` measurement).
+        :mod:`chisel.studies.areas` measurement).
     budget
         Also run the error budget on the simpler solids.
     cache_dir
@@ -219,8 +219,8 @@ def compare_with_modes(
 
 
 def _measurement(p: ChiselParams, sliced: Any, f3: NDArray, rows: Sequence[Any]) -> Any:
-    """:func:`chisel.studies.area_budget.measure_area_assumptions` with the budget's 3D effects."""
-    from chisel.studies.area_budget import measure_area_assumptions
+    """:func:`chisel.studies.areas.measure_area_assumptions` with the budget's 3D effects."""
+    from chisel.studies.areas import measure_area_assumptions
 
     effects = {r.solid: tuple(np.asarray(r.increment, float).tolist()) for r in rows
                if r.solid != "drawing"}

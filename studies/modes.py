@@ -122,7 +122,7 @@ class SolidModesResult:
     """Every 3D mode up to past the n-th axial one, with the mesh it was solved on."""
 
     axial: Any  #: :class:`chisel.fem3d.AxialModes`
-    mesh: Any  #: :class:`chisel.studies.compare_types.MeshInfo`
+    mesh: Any  #: :class:`chisel.studies.comparison.MeshInfo`
     source: str  #: the VTU solved, or ``mesh_solid``
     tet_mesh: Any  #: the :class:`chisel.geometry.tetmesh.TetMesh` [mm] solved (mode files)
 
@@ -145,10 +145,10 @@ def solid_modes_result(params: ChiselParams, options: ModesOptions, *,
     """
     from chisel.fem3d import Material, find_axial_modes
     from chisel.geometry.mesh import DEFAULT_H_MM, mesh_solid
+    from chisel.geometry.refine import predicted_dofs
     from chisel.geometry.tetmesh import check_extent, read_vtu
     from chisel.studies.compare import mesh_info
-    from chisel.studies.guards import check_dofs_memory, check_solve_memory
-    from chisel.studies.refine import predicted_dofs
+    from chisel.studies.memory import check_dofs_memory, check_solve_memory
 
     h_mm = None if options.mesh else (options.h_mm or DEFAULT_H_MM)
     if options.mesh:

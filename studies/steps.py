@@ -10,7 +10,7 @@ consumes, so invalidation propagates.
 An entry is data only, never pickle (:mod:`chisel.studies.codec`): ``<root>/<name>-<key>.npz``
 holds the result's arrays (read with ``allow_pickle=False``) and ``<root>/<name>-<key>.json``
 its structure, the step name and key, and the SHA-256 of the structure and of the arrays.
-Both go through a temporary name (:func:`chisel.studies.output.atomic_path`), the JSON last,
+Both go through a temporary name (:func:`chisel.studies.report.output.atomic_path`), the JSON last,
 so an interrupted run leaves a complete entry or none and a rerun resumes from the finished
 steps. An entry whose digests, key or layout do not match is not used: the step is
 recomputed, with a warning. Pickle entries (``.pkl``) of older versions are ignored.
@@ -32,7 +32,7 @@ from typing import Any, TypeVar
 import numpy as np
 from chisel.geometry import ChiselParams
 from chisel.studies.codec import decode, encode
-from chisel.studies.output import atomic_path, to_jsonable
+from chisel.studies.report.output import atomic_path, to_jsonable
 
 log = logging.getLogger(__name__)
 

@@ -8,9 +8,9 @@ code), so an interrupted study resumes where it stopped:
 3. ``compare``: the 3D solid (P2) against the rod: frequencies, MAC, area assumptions,
    damping (:mod:`chisel.studies.compare`), keeping the vertex shapes of the modes to render;
 4. ``converge-3d``: the chisel's base mesh refined (P1, P2; discretisation error) and, in the
-   full study, meshes of several base sizes (faceting error) (:mod:`chisel.studies.convergence3d`);
+   full study, meshes of several base sizes (faceting error) (:mod:`chisel.studies.convergence.nested`);
    with ``--quick`` the order check on a clamped square prism instead;
-5. renders of the axial and the first bending modes, a GIF and a VTU (:mod:`chisel.studies.render`).
+5. renders of the axial and the first bending modes, a GIF and a VTU (:mod:`chisel.studies.report.render`).
 
 :func:`run_study` returns a :class:`StudyResult`; its ``to_dict()`` is ``results.json`` and the
 report (:mod:`chisel.studies.report`) is rendered from the same typed result.
@@ -27,16 +27,16 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from chisel.geometry import ChiselParams
 from chisel.geometry.mesh import DEFAULT_H_MM
+from chisel.geometry.refine import mesh_digest
 from chisel.geometry.solids import DEFAULT_KIND
-from chisel.studies.compare_types import Comparison
-from chisel.studies.convergence import ConvergenceResult
-from chisel.studies.convergence3d import Convergence3DResult, LevelModes, Sweep3DOptions
+from chisel.studies.comparison import Comparison
+from chisel.studies.convergence.nested import Convergence3DResult, LevelModes, Sweep3DOptions
+from chisel.studies.convergence.richardson import ConvergenceResult
 from chisel.studies.damping_law import DampingLawOptions
-from chisel.studies.output import context
 from chisel.studies.paper import PaperResult
-from chisel.studies.pictures import Figures, RenderedModes
-from chisel.studies.refine import mesh_digest
-from chisel.studies.render import RenderSet, pick_modes
+from chisel.studies.report.figures import Figures, RenderedModes
+from chisel.studies.report.output import context
+from chisel.studies.report.render import RenderSet, pick_modes
 from chisel.studies.steps import ROD_EXCLUDED, StepCache, param_subset
 
 if TYPE_CHECKING:
@@ -46,11 +46,11 @@ log = logging.getLogger(__name__)
 
 STUDY_RTOL = 5e-4  #: the certified step's request: every axial error bar ≤ 0.05 %
 CODE_1D = ("chisel.geometry.params", "chisel.geometry.sections", "chisel.fem1d",
-           "chisel.damping", "chisel.studies.paper", "chisel.studies.convergence")
+           "chisel.damping", "chisel.studies.paper", "chisel.studies.convergence.richardson")
 CODE_3D = ("chisel.geometry", "chisel.fem1d", "chisel.fem3d", "chisel.damping",
-           "chisel.studies.compare", "chisel.studies.compare_types", "chisel.studies.budget",
-           "chisel.studies.mac", "chisel.studies.paper", "chisel.studies.render",
-           "chisel.studies.modeset",
+           "chisel.studies.compare", "chisel.studies.comparison", "chisel.studies.budget",
+           "chisel.studies.numerics", "chisel.studies.paper", "chisel.studies.report.render",
+           "chisel.studies.report.modeset",
            "chisel.studies.study")
 CODE_GAUGE = ("chisel.geometry", "chisel.fem1d", "chisel.fem3d", "chisel.damping",
               "chisel.studies.measurement", "chisel.studies.damping_law", "chisel.studies.paper")
@@ -182,7 +182,7 @@ def prism_check(*, side_mm: float, length_mm: float, material: Any, options: Stu
                 cache: StepCache) -> Convergence3DResult:
     """P1/P2 refinement of a clamped square prism of ``side_mm`` and ``length_mm`` [mm]."""
     from chisel.fem3d.mesh import box_tet_mesh
-    from chisel.studies.convergence3d import refinement_sweep
+    from chisel.studies.convergence.nested import refinement_sweep
 
     prism = box_tet_mesh(width_mm=side_mm, depth_mm=side_mm, length_mm=length_mm,
                          cells=(1, 1, 8))
@@ -208,7 +208,7 @@ def _prism_check(params: ChiselParams, options: StudyOptions,
 def _certified(params: ChiselParams, options: StudyOptions, cache: StepCache,
                comparison: Comparison) -> Any:
     """The certified 3D frequencies and gaps (:mod:`.certify3d`), cached as a step."""
-    from chisel.studies.certify3d import CertifyOptions, certified_comparison
+    from chisel.studies.convergence.certified import CertifyOptions, certified_comparison
 
     o = CertifyOptions(rtol=STUDY_RTOL, n_axial=options.n_axial,
                        max_memory_gb=options.max_memory_gb or CertifyOptions().max_memory_gb)
@@ -220,7 +220,7 @@ def _certified(params: ChiselParams, options: StudyOptions, cache: StepCache,
                                                    cache_dir=options.mesh_cache),
         inputs={"params": param_subset(params), "rtol": o.rtol, "n_axial": o.n_axial,
                 "max_memory_gb": o.max_memory_gb, "f1d": f1d.tolist(), "fine": fine.tolist()},
-        code=(*CODE_3D, "chisel.studies.certify3d"))
+        code=(*CODE_3D, "chisel.studies.convergence.certified"))
     return result
 
 
@@ -234,7 +234,7 @@ def sweep_options(options: StudyOptions) -> Sweep3DOptions:
 
 def _converge_3d(params: ChiselParams, options: StudyOptions, cache: StepCache,
                  comparison: Comparison) -> Convergence3DResult:
-    from chisel.studies.convergence3d import convergence_3d
+    from chisel.studies.convergence.nested import convergence_3d
 
     if options.quick:
         return _prism_check(params, options, cache)
@@ -266,9 +266,9 @@ def step_inputs(params: ChiselParams, options: StudyOptions) -> dict[str, dict]:
 def run_study(params: ChiselParams, options: StudyOptions, *, cache: StepCache,
               out: Path) -> StudyResult:
     """Run every step (cached) and write the renders and figures into ``out``."""
-    from chisel.studies.convergence import convergence_1d
+    from chisel.studies.convergence.richardson import convergence_1d
     from chisel.studies.paper import reproduce_paper
-    from chisel.studies.pictures import write_figures, write_gauge_figure, write_renders
+    from chisel.studies.report.figures import write_figures, write_gauge_figure, write_renders
 
     start = time.perf_counter()
     if not options.quick:

@@ -2,9 +2,9 @@
 
 The study's own 1D steps (``paper``, ``converge-1d``), its quick 3D check (the clamped prism's
 P1/P2 refinement steps, the study's ``_prism_check``) and a step holding a tet mesh in a
-dataclass (a :class:`~chisel.studies.render.RenderSet`, as the ``compare`` step does), each
+dataclass (a :class:`~chisel.studies.report.render.RenderSet`, as the ``compare`` step does), each
 cached by :class:`~chisel.studies.steps.StepCache` under ``OUT/.cache``, inside ``OUT``'s
-lock, with the results written by :mod:`chisel.studies.output`. Run as a script:
+lock, with the results written by :mod:`chisel.studies.report.output`. Run as a script:
 ``python tests/reliability_study.py OUT``.
 """
 
@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 from chisel.geometry import ChiselParams
-from chisel.studies.output import output_lock, to_jsonable, write_csv, write_json
+from chisel.studies.report.output import output_lock, to_jsonable, write_csv, write_json
 from chisel.studies.steps import StepCache
 
 LEVELS_1D = 4  #: 1D levels (the quick study uses 5)
@@ -24,8 +24,8 @@ LEVELS_1D = 4  #: 1D levels (the quick study uses 5)
 def _render_set(params: ChiselParams):
     """A RenderSet on the prism: the structure of the compare step's cached renders."""
     from chisel.fem3d.mesh import box_tet_mesh
-    from chisel.studies.modeset import ModeSet
-    from chisel.studies.render import RenderSet
+    from chisel.studies.report.modeset import ModeSet
+    from chisel.studies.report.render import RenderSet
 
     mesh = box_tet_mesh(width_mm=10, depth_mm=10, length_mm=params.total_length_mm,
                         cells=(1, 1, 4))
@@ -39,7 +39,7 @@ def _render_set(params: ChiselParams):
 
 def run(out: Path) -> dict:
     """Run the steps into ``out`` and write ``results.json``; return the results."""
-    from chisel.studies.convergence import convergence_1d
+    from chisel.studies.convergence.richardson import convergence_1d
     from chisel.studies.paper import reproduce_paper
     from chisel.studies.study import CODE_1D, StudyOptions, _prism_check, step_inputs
 
@@ -53,7 +53,7 @@ def run(out: Path) -> dict:
         conv1d, _ = cache.run("converge-1d", lambda: convergence_1d(params, levels=LEVELS_1D),
                               inputs=inputs["converge-1d"], code=CODE_1D)
         (info, renders), _ = cache.run("renders", lambda: _render_set(params),
-                                       inputs={"prism": 4}, code=("chisel.studies.render",))
+                                       inputs={"prism": 4}, code=("chisel.studies.report.render",))
         prism = _prism_check(params, options, cache)
         results = to_jsonable({
             "paper": paper.to_dict(), "convergence_1d": conv1d.to_dict(), "renders": info,

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from chisel.geometry.cad import chisel_solid
 from chisel.geometry.slicing import sliced_profile
-from chisel.studies.area_budget import ASSUMPTIONS, measure_area_assumptions
+from chisel.studies.areas import ASSUMPTIONS, measure_area_assumptions
 from tolerances import CAD_AREA_REL, HAND_AREA_REL, PROFILE_VOLUME_REL
 
 

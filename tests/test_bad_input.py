@@ -17,7 +17,7 @@ from chisel.fem3d.modal import ModalSolveError
 from chisel.geometry import ChiselParams, make_params
 from chisel.geometry.tetmesh import read_vtu
 from chisel.studies.cli import _failure, main
-from chisel.studies.output import LOCK_NAME
+from chisel.studies.report.output import LOCK_NAME
 
 
 @pytest.fixture
@@ -185,7 +185,7 @@ def test_a_second_study_on_the_same_out_says_who_holds_it(tmp_path, capsys, slee
 
 
 def test_a_stale_lock_is_taken_over_and_stale_temporaries_removed(tmp_path):
-    from chisel.studies.output import output_lock
+    from chisel.studies.report.output import output_lock
 
     dead = subprocess.Popen([sys.executable, "-c", "pass"])
     dead.wait()
@@ -239,7 +239,7 @@ def test_an_opencascade_failure_names_the_parameters():
 
 def test_a_full_study_the_machine_cannot_hold_is_refused_before_any_work(tmp_path, monkeypatch,
                                                                         capsys):
-    from chisel.studies import guards
+    from chisel.studies import memory as guards
 
     monkeypatch.setattr(guards, "default_max_memory_gb", lambda: 3.0)  # a 6 GB-free machine
     assert main(["study", "--out", str(tmp_path / "out")]) == 2

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import tolerances as tol
 from chisel.geometry import ChiselParams
-from chisel.studies.certify3d import dof_exponent, richardson_error
+from chisel.studies.convergence.certified import dof_exponent, richardson_error
 
 #: A stubby clamped cylinder (Ø10 × 25 mm): singular clamp rim, cheap meshes (the drawing's
 #: grooves shortened to fit its 10 mm shank; the cylinder kinds do not use them).
@@ -123,7 +123,7 @@ def short_cylinder(tmp_path_factory):
     from chisel.fem3d.forms import Material
     from chisel.fem3d.mesh import skfem_mesh
     from chisel.geometry.graded_mesh import graded_mesh
-    from chisel.studies.certify3d import CertifyOptions, certify_axial
+    from chisel.studies.convergence.certified import CertifyOptions, certify_axial
 
     cache = tmp_path_factory.mktemp("mesh-cache")
     mat = Material.from_params(SHORT)
@@ -178,7 +178,7 @@ def test_certified_interval_contains_the_independent_reference(short_cylinder):
 def test_certified_interval_contains_the_exact_answer_at_zero_poisson_ratio(tmp_path):
     from dataclasses import replace
 
-    from chisel.studies.certify3d import CertifyOptions, certify_axial
+    from chisel.studies.convergence.certified import CertifyOptions, certify_axial
 
     p = replace(SHORT, poisson_ratio=0.0)  # ν = 0: the rod is exact, f = √(E/ρ) / (4L)
     exact = math.sqrt(p.youngs_modulus_pa / p.density_kg_m3) / (4.0 * p.total_length_mm * 1e-3)
@@ -207,9 +207,9 @@ def test_bad_rtol_requests_exit_2_before_any_work(argv, capsys):
     (["compare", "--cad", "chisel.step", "--rtol", "5e-3"], 5e-3),
 ])
 def test_compare_certifies_by_default(argv, rtol):
-    from chisel.studies.certify3d import CertifyOptions
     from chisel.studies.cli import build_parser
-    from chisel.studies.commands.certified import compare_options
+    from chisel.studies.cli.certified import compare_options
+    from chisel.studies.convergence.certified import CertifyOptions
     from chisel.studies.study import STUDY_RTOL
 
     options = compare_options(build_parser().parse_args(argv))
@@ -245,7 +245,7 @@ def test_compare_refuses_an_rtol_it_cannot_honour(capsys):
 
 
 def test_gap_sign_is_resolved_only_when_the_interval_excludes_zero():
-    from chisel.studies.certify3d import CertifiedFrequencies, certified_gaps
+    from chisel.studies.convergence.certified import CertifiedFrequencies, certified_gaps
 
     result = CertifiedFrequencies(
         levels=(), frequencies_hz=np.array([990.0, 1003.0]), errors_hz=np.array([2.0, 5.0]),
@@ -276,7 +276,7 @@ def test_calculix_c3d10_on_the_curved_mesh_matches_our_curved_p2(tmp_path):
 def test_certified_text_and_json_carry_every_level_and_error_bar(short_cylinder):
     import json
 
-    from chisel.studies.commands.certified import certified_text
+    from chisel.studies.cli.certified import certified_text
 
     data = json.loads(json.dumps(short_cylinder["certified"].to_dict()))  # JSON-clean
     assert [lv["dofs"] for lv in data["levels"]] == [n for n, _ in short_cylinder["graded"]]
@@ -285,13 +285,13 @@ def test_certified_text_and_json_carry_every_level_and_error_bar(short_cylinder)
 
 
 def test_report_prints_each_certified_frequency_gap_and_sign_from_the_result():
-    from chisel.studies.certify3d import (
+    from chisel.studies.convergence.certified import (
         CertifiedComparison,
         CertifiedFrequencies,
         CertifiedLevel,
         certified_gaps,
     )
-    from chisel.studies.report_markdown import _certified_lines
+    from chisel.studies.report.markdown import _certified_lines
 
     level = CertifiedLevel(h_mm=3.0, dofs=1000, axial_hz=np.array([990.0, 1003.0]),
                            mesh_seconds=1.0, solve_seconds=1.0, volume_rel_error=-1e-5)

@@ -13,7 +13,7 @@ from chisel.fem3d.mesh import box_tet_mesh
 from chisel.geometry import AreaProfile, nominal_profile
 from chisel.studies.cli import main
 from chisel.studies.compare import area_assumptions, compare_1d_3d, hybrid_profile, rod_shapes_at
-from chisel.studies.mac import mac, mac_matrix
+from chisel.studies.numerics import mac, mac_matrix
 
 
 def test_mac_is_one_for_parallel_and_zero_for_orthogonal_shapes():

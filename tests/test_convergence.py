@@ -10,7 +10,12 @@ import pytest
 import tolerances as tol
 from chisel.fem1d import rod_modes, uniform_rod
 from chisel.studies.cli import main
-from chisel.studies.convergence import analyse, convergence_1d, observed_order, richardson
+from chisel.studies.convergence.richardson import (
+    analyse,
+    convergence_1d,
+    observed_order,
+    richardson,
+)
 
 E, RHO, L, A = 2.1e11, 7850.0, 0.2, 1e-4
 
@@ -106,7 +111,7 @@ def _prism(cells=(1, 1, 6)):
 def test_3d_eigenvalue_order_is_2p_for_a_smooth_mode(order, levels):
     """ν = 0: the clamped prism's first axial mode is exactly u_z = sin(πz/2L), f = c/4L."""
     from chisel.fem3d.forms import Material
-    from chisel.studies.convergence3d import refinement_sweep
+    from chisel.studies.convergence.nested import refinement_sweep
 
     material = Material(youngs_modulus=E, poisson_ratio=0.0, density=RHO)
     res = refinement_sweep(_prism(), material, order=order, levels=levels, n_axial=1)
@@ -119,7 +124,7 @@ def test_3d_eigenvalue_order_is_2p_for_a_smooth_mode(order, levels):
 
 
 def test_refinement_is_nested_and_keeps_tags_and_volume():
-    from chisel.studies.refine import predicted_counts, refine_tetmesh
+    from chisel.geometry.refine import predicted_counts, refine_tetmesh
 
     base = _prism()
     fine = refine_tetmesh(base)
@@ -134,7 +139,11 @@ def test_refinement_is_nested_and_keeps_tags_and_volume():
 
 def test_memory_bound_stops_the_sweep_with_a_message():
     from chisel.fem3d.forms import Material
-    from chisel.studies.convergence3d import memory_estimate_gb, predicted_dofs, refinement_sweep
+    from chisel.studies.convergence.nested import (
+        memory_estimate_gb,
+        predicted_dofs,
+        refinement_sweep,
+    )
 
     base = _prism()
     bound = memory_estimate_gb(predicted_dofs(base, 1, 1), 1) * 1.0001  # levels 0, 1 fit
@@ -155,7 +164,7 @@ def test_converge_3d_cli_rejects_bad_options_before_meshing(tmp_path, capsys):
 
 
 def test_discretisation_error_scales_to_other_base_sizes_as_h_to_the_p():
-    from chisel.studies.convergence3d import scaled_discretisation
+    from chisel.studies.convergence.nested import scaled_discretisation
 
     h = np.array([0.004, 0.002])  # mean edges [m] of a two-level P2 sweep from a 6 mm base
     f = np.array([[1001.0], [1000.25]])  # e(h) = 1e-3 (h/4 mm)^2 → f∞ = 1000 with p = 2
@@ -167,8 +176,8 @@ def test_discretisation_error_scales_to_other_base_sizes_as_h_to_the_p():
 
 
 def test_convergence_figure_plots_the_errors_its_table_prints():
-    from chisel.studies.convergence import error_figure
-    from chisel.studies.report_markdown import _sweep_table
+    from chisel.studies.convergence.richardson import error_figure
+    from chisel.studies.report.markdown import _sweep_table
 
     dofs = np.array([1000, 8000, 64000])
     p1 = analyse(model="3d P1", level_labels=["a", "b", "c"], dofs=dofs, h=[4.0, 2.0, 1.0],

@@ -210,8 +210,8 @@ def test_gauge_reads_stretch_and_bending_fields_exactly(order):
 def test_fig6_panel_labels_bending_only_for_the_eccentric_blow(cylinder, tmp_path):
     from chisel.studies.damping_law import DampingLawOptions
     from chisel.studies.measurement import Simulate3DOptions, SolvedSolid, measure
-    from chisel.studies.measurement_figure import lateral_peaks, measurement_figure
-    from chisel.studies.output import save_figure
+    from chisel.studies.report.measurement_figure import lateral_peaks, measurement_figure
+    from chisel.studies.report.output import save_figure
 
     p, modes, classes, _ = cylinder
     solid = SolvedSolid(assembly=modes.assembly, modes=modes, classes=classes,

@@ -13,7 +13,7 @@ import tolerances as tol
 from chisel.fem3d.mesh import box_tet_mesh
 from chisel.geometry.tetmesh import TAG_IDS, read_vtu, tet_volumes
 from chisel.studies.cli import main
-from chisel.studies.paraview import read_mode_collection
+from chisel.studies.report.paraview import read_mode_collection
 
 STEEL_DENSITY = 7850.0  # the default chisel's density [kg/m^3]
 

@@ -6,7 +6,7 @@ import logging
 import subprocess
 import sys
 
-from chisel.studies.progress import progress_display
+from chisel.studies.cli.progress import progress_display
 
 
 def test_converge_prints_one_progress_line_per_level_to_a_pipe(tmp_path):

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import tolerances as tol
-from chisel.studies.render import ModeLabel, render_mode, render_mode_gif
+from chisel.studies.report.render import ModeLabel, render_mode, render_mode_gif
 
 REFERENCE = Path(__file__).parent / "data" / "render_reference.png"
 SIZE = (400, 300)

@@ -19,7 +19,7 @@ import pytest
 import tolerances as tol
 from chisel.fem3d.mesh import box_tet_mesh
 from chisel.studies.codec import decode, encode
-from chisel.studies.output import LOCK_NAME
+from chisel.studies.report.output import LOCK_NAME
 from chisel.studies.steps import StepCache
 
 HERE = Path(__file__).parent
@@ -81,9 +81,9 @@ def test_codec_roundtrips_values_and_their_types(value):
 
 
 def test_codec_roundtrips_nested_frozen_dataclasses_with_meshes():
-    from chisel.studies.convergence3d import LevelModes
-    from chisel.studies.modeset import ModeSet
-    from chisel.studies.render import RenderSet
+    from chisel.studies.convergence.nested import LevelModes
+    from chisel.studies.report.modeset import ModeSet
+    from chisel.studies.report.render import RenderSet
 
     mesh = box_tet_mesh(width_mm=4, depth_mm=5, length_mm=20, cells=(1, 1, 3))
     modes = ModeSet(mesh=mesh, frequencies_hz=np.array([1.0, 2.0, 3.0]),

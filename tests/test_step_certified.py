@@ -115,7 +115,7 @@ def test_singular_edges_found_on_a_step_solid_are_those_of_its_parametric_solid(
 @pytest.mark.slow
 def test_step_certified_values_agree_with_the_parametric_solid_within_their_bars(tmp_path):
     from chisel.geometry.graded_mesh import step_source
-    from chisel.studies.certify3d import CertifyOptions, certify_axial
+    from chisel.studies.convergence.certified import CertifyOptions, certify_axial
 
     p = ChiselParams()
     nominal = chisel_solid(p, "nominal")  # the drawing's fillets make its meshes slow
@@ -131,14 +131,14 @@ def test_step_certified_values_agree_with_the_parametric_solid_within_their_bars
 
 
 def test_a_step_report_prints_its_certified_gaps_to_its_sliced_rod_only():
-    from chisel.studies.certify3d import (
+    from chisel.studies.cli.certified import certified_compare_text
+    from chisel.studies.convergence.certified import (
         CertifiedComparison,
         CertifiedFrequencies,
         CertifiedLevel,
         certified_gaps,
     )
-    from chisel.studies.commands.certified import certified_compare_text
-    from chisel.studies.report_markdown import _certified_lines
+    from chisel.studies.report.markdown import _certified_lines
 
     level = CertifiedLevel(h_mm=6.0, dofs=2000, axial_hz=np.array([4050.0]), mesh_seconds=1.0,
                            solve_seconds=1.0, volume_rel_error=-2e-5)

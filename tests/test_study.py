@@ -99,7 +99,7 @@ def test_an_interrupted_study_resumes_and_matches_the_uninterrupted_run(
     """
     import shutil
 
-    import chisel.studies.convergence3d as c3
+    import chisel.studies.convergence.nested as c3
 
     shutil.copytree(quick / ".cache", tmp_path / ".cache",
                     ignore=shutil.ignore_patterns("conv3d-p2-*", "gauge-3d-*"))
@@ -191,7 +191,7 @@ def test_report_of_another_chisel_lists_it_and_does_not_call_design_changes_erro
 
     from chisel.geometry import ChiselParams
     from chisel.studies.paper import reproduce_paper
-    from chisel.studies.report_markdown import _chisel_section, _paper_section
+    from chisel.studies.report.markdown import _chisel_section, _paper_section
 
     p = ChiselParams(ram_length_mm=160.0) if changed else ChiselParams()
     result = SimpleNamespace(meta=SimpleNamespace(params=p), paper=reproduce_paper(p))

@@ -19,10 +19,10 @@ from pathlib import Path
 import pytest
 from chisel.geometry import ChiselParams
 from chisel.studies.cli import main
-from chisel.studies.sweep_case import CaseResult
-from chisel.studies.sweep_run import THREAD_ENV, RunOptions, run_sweep
-from chisel.studies.sweep_spec import parse_spec
-from chisel.studies.sweep_store import CaseStore, read_table
+from chisel.studies.sweep.case import CaseResult
+from chisel.studies.sweep.run import THREAD_ENV, RunOptions, run_sweep
+from chisel.studies.sweep.spec import parse_spec
+from chisel.studies.sweep.store import CaseStore, read_table
 
 from tests.tolerances import SWEEP_1D_REL, SWEEP_3D_REL
 
@@ -121,7 +121,7 @@ def test_three_d_error_bar_holds_a_finer_independent_solve(serial, meshes):
 
 @pytest.mark.slow
 def test_gaps_are_analysed_only_when_every_case_ran_3d(serial):
-    from chisel.studies.sweep_analysis import outputs
+    from chisel.studies.sweep.analysis import outputs
 
     spec = parse_spec(SMALL)
     assert {n for n, _ in outputs(spec, serial.results)} == {"f15_hz", "f1d_hz"}

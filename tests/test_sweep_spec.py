@@ -7,9 +7,9 @@ import json
 import numpy as np
 import pytest
 from chisel.studies.cli import main
-from chisel.studies.sweep_analysis import indices_of
-from chisel.studies.sweep_design import design_cases, unit_coordinates, unit_points
-from chisel.studies.sweep_spec import load_spec, parse_spec
+from chisel.studies.sweep.analysis import indices_of
+from chisel.studies.sweep.design import design_cases, unit_coordinates, unit_points
+from chisel.studies.sweep.spec import load_spec, parse_spec
 
 from tests.tolerances import SALIB_CONF_FACTOR
 

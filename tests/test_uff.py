@@ -93,7 +93,7 @@ def modes_uff(tmp_path_factory):
 
 
 def test_55_round_trip_keeps_frequencies_damping_shapes_and_units(modes_uff):
-    from chisel.studies.paraview import read_mode_collection
+    from chisel.studies.report.paraview import read_mode_collection
 
     mesh, data = modes_uff
     back = read_modes_55(data["uff"])

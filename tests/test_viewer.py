@@ -17,7 +17,7 @@ import pytest
 import tolerances as tol
 from chisel.fem3d.mesh import box_tet_mesh
 from chisel.geometry.tetmesh import boundary_faces
-from chisel.studies.viewer import surface, viewer_html, viewer_page
+from chisel.studies.report.viewer import surface, viewer_html, viewer_page
 
 CHROMIUM = "/usr/bin/chromium"
 ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
@@ -106,7 +106,7 @@ def _not_blank(pixels: np.ndarray) -> None:
 
 def _pages(tmp_path: Path) -> dict[str, Path]:
     """The standalone viewer page, and a report page embedding it (report_html's hook)."""
-    from chisel.studies.report_html import render_html
+    from chisel.studies.report.html import render_html
 
     mesh, modes = _prism_modes()
     (tmp_path / "viewer.html").write_text(viewer_page(viewer_html(mesh, modes)))

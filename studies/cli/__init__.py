@@ -1,0 +1,142 @@
+"""The ``chisel`` command line: a thin layer over the study functions.
+
+Each subcommand lives in a module of :mod:`chisel.studies.cli` exposing
+``register(subparsers, common)``; the parser it adds sets ``func(args, params) -> int``.
+Parameters (``--config``, ``--set``) are validated before any command runs, so bad input
+fails fast, exits non-zero and writes nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import errno
+import importlib
+import logging
+import sys
+import traceback
+from collections.abc import Sequence
+
+from chisel import __version__
+from chisel.geometry import make_params
+from chisel.geometry.params import check_cad_only
+from chisel.studies.cli.progress import StderrHandler, ours_or_warning
+from chisel.studies.report.output import command_context
+
+COMMAND_MODULES = (
+    "chisel.studies.cli.params",
+    "chisel.studies.cli.paper",
+    "chisel.studies.cli.simulate",
+    "chisel.studies.cli.identify",
+    "chisel.studies.cli.converge",
+    "chisel.studies.cli.study",
+    "chisel.studies.cli.render",
+    "chisel.studies.cli.geometry",
+    "chisel.studies.cli.modes",
+    "chisel.studies.cli.export",
+    "chisel.studies.cli.sweep",
+)
+
+
+def common_options() -> argparse.ArgumentParser:
+    """Options shared by every subcommand."""
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--config", metavar="FILE.toml", help="chisel parameters from a TOML file")
+    common.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="override one parameter, e.g. --set ram_length_mm=120 (repeatable)",
+    )
+    common.add_argument("--json", action="store_true", help="print machine-readable JSON")
+    common.add_argument("--quiet", action="store_true", help="no progress output")
+    common.add_argument("--verbose", action="store_true",
+                        help="debug logging, third-party libraries' messages and tracebacks")
+    return common
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The full parser, one subcommand per registered module."""
+    parser = argparse.ArgumentParser(
+        prog="chisel", description="Axial dynamics of a hammer-drill chisel (1D rod and 3D FEM)."
+    )
+    parser.add_argument("--version", action="version", version=f"chisel {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    common = common_options()
+    for name in COMMAND_MODULES:
+        importlib.import_module(name).register(sub, common)
+    return parser
+
+
+def _configure_logging(args: argparse.Namespace) -> None:
+    """INFO from chisel (WARNING with ``--quiet``/``--json``); others only with ``--verbose``."""
+    if args.verbose:
+        level = logging.DEBUG
+    else:
+        level = logging.WARNING if (args.quiet or args.json) else logging.INFO
+    handler = StderrHandler()
+    if not args.verbose:
+        handler.addFilter(ours_or_warning)
+    logging.basicConfig(level=level, format="%(message)s", handlers=[handler], force=True)
+
+
+#: OS errors that mean a machine or file-system fault (exit 1), not a bad path (exit 2).
+_INTERNAL_ERRNOS = (errno.ENOSPC, errno.EIO, errno.ENOMEM, errno.EDQUOT)
+EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 2, 1, 130  #: exit statuses besides 0
+
+
+def _os_error_text(err: OSError) -> str:
+    """``strerror: file`` (both files for a rename), else the error's own text."""
+    names = [str(f) for f in (err.filename, err.filename2) if f is not None]
+    if err.strerror and names:
+        return f"{err.strerror}: {' -> '.join(names)}"
+    return str(err) or type(err).__name__
+
+
+def _failure(err: BaseException) -> tuple[int, str]:
+    """Exit status and one-line message of an exception escaping a command."""
+    if isinstance(err, OSError):
+        status = EXIT_INTERNAL if err.errno in _INTERNAL_ERRNOS else EXIT_BAD_INPUT
+        return status, _os_error_text(err)
+    if isinstance(err, ValueError):
+        return EXIT_BAD_INPUT, str(err)
+    if isinstance(err, MemoryError):
+        return EXIT_INTERNAL, "out of memory (lower --max-memory-gb or coarsen --h-mm)"
+    return EXIT_INTERNAL, f"internal failure ({type(err).__name__}: {err})"
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``chisel`` with ``argv`` (default: ``sys.argv[1:]``); return the exit status.
+
+    Status 0 on success, 2 on bad input (``ValueError``, a path that cannot be read or
+    written), 1 on an internal failure (solver, full disk, any other exception), 130 on
+    Ctrl-C. Errors print as one line ``chisel CMD: error: ...``; ``--verbose`` adds the
+    traceback.
+    """
+    try:
+        args = build_parser().parse_args(argv)
+    except KeyboardInterrupt:  # while the command modules load
+        print("chisel: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    _configure_logging(args)
+    try:
+        params = make_params(args.config, args.overrides)
+        check_cad_only(params, cad=getattr(args, "cad", None) is not None)
+        args.context = command_context(args, params)
+        return int(args.func(args, params) or 0)
+    except KeyboardInterrupt:
+        print(f"chisel {args.command}: interrupted; rerun the same command to resume",
+              file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except Exception as err:  # the one error path of every command
+        status, text = _failure(err)
+        if args.verbose:
+            traceback.print_exc()
+        hint = "" if args.verbose or status == EXIT_BAD_INPUT else " (--verbose: traceback)"
+        print(f"chisel {args.command}: error: {text}{hint}", file=sys.stderr)
+        return status
+
+
+if __name__ == "__main__":
+    sys.exit(main())
