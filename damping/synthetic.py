@@ -135,9 +135,10 @@ def generate(spec: RecordSpec) -> SyntheticRecord:
 
 
 def write_csv(path: str | Path, record: SyntheticRecord) -> Path:
-    """Write ``time_s,strain`` columns (the layout :func:`.records.read_csv` reads)."""
+    """Write ``time [s],strain [m/m]`` columns (the layout :func:`.readers.read_csv` reads)."""
     rows = np.column_stack([record.time, record.strain])
-    np.savetxt(path, rows, delimiter=",", header="time_s,strain", comments="", fmt="%.10e")
+    np.savetxt(path, rows, delimiter=",", header="time [s],strain [m/m]", comments="",
+               fmt="%.10e")
     return Path(path)
 
 

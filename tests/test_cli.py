@@ -47,7 +47,7 @@ def test_simulate_writes_csv_and_plot(tmp_path, capsys):
     assert main(["simulate", "--alpha", "3153.7", "--beta", "8.86e-7", "--duration-ms", "0.5",
                  "--csv", str(csv), "--plot", str(png), "--json"]) == 0
     lines = csv.read_text().splitlines()
-    assert lines[0] == "time_s,strain" and len(lines) == 502
+    assert lines[0] == "time [s],strain [m/m]" and len(lines) == 502
     assert png.stat().st_size > 5000
     damping = json.loads(capsys.readouterr().out)["damping"]
     assert (damping["law"], damping["alpha_per_s"], damping["beta_s"]) == (

@@ -67,7 +67,7 @@ def test_simulate_3d_writes_the_gauge_record(tmp_path, capsys, monkeypatch, shar
         "--eccentric-mm", "1", "--gauge-mm", "3", "1.5", "--bridge", "quarter")
     assert code == 0
     lines = csv.read_text().splitlines()
-    assert lines[0] == "time_s,strain" and len(lines) == 1002
+    assert lines[0] == "time [s],strain [m/m]" and len(lines) == 1002
     assert png.stat().st_size > 5000
     kinds = {m["kind"] for m in data["modes"]}
     assert "axial" in kinds and "bending" in kinds

@@ -83,7 +83,7 @@ def _write(args: argparse.Namespace, responses: list, labels: list[str], title: 
     from chisel.studies.plots import strain_figure
 
     first = responses[0]
-    write_csv(args.csv, ("time_s", "strain"),
+    write_csv(args.csv, ("time [s]", "strain [m/m]"),
               [(f"{t:.9e}", f"{e:.9e}") for t, e in zip(first.time, first.strain, strict=True)])
     if args.uff is not None:
         from chisel.damping.uff import write_record_58
@@ -142,7 +142,7 @@ def _run_3d(args: argparse.Namespace, params: ChiselParams) -> dict[str, Any]:
 
 
 def run_simulate(args: argparse.Namespace, params: ChiselParams) -> int:
-    """Simulate the gauge strain; write CSV (time_s, strain) and a PNG plot."""
+    """Simulate the gauge strain; write CSV (time [s], strain [m/m]) and a PNG plot."""
     check_writable(args.csv, option="--csv")
     check_writable(args.plot, option="--plot")
     if args.uff is not None:
