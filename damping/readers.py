@@ -1,18 +1,19 @@
 """Strain records as labs write them: CSV/text with units in the header, LabVIEW TDMS.
 
-CSV (:func:`read_csv`):
+CSV (:func:`read_csv`; encoding, preamble and table in :mod:`chisel.damping.csvtable`):
 
-* ``#`` comment lines and blank lines are skipped; the delimiter is ``;``, tab, ``,`` or
-  white space, the first that occurs in the first data row in that order; with ``;``, tab or
-  white space, a ``,`` inside numbers is a decimal comma;
-* a header row (the first row if it is not numeric) names the columns; a unit in ``[..]`` or
-  ``(..)``, or a suffix ``_s``/``_ms``, is read: time in s, ms, µs/us; strain in m/m, strain
-  or ``-`` (1), mm/m (1e-3), µm/m, um/m, µε, ue, microstrain (1e-6); an unknown strain unit
-  is refused, none means strain [-];
-* columns: one column is strain (``--fs`` required); two are time and strain unless the first
-  one is a sample index (named index/sample/n, or integer steps of 1 with no time name),
-  which is refused without ``--fs`` rather than taken as time; more than two need
-  ``time_column``/``strain_column`` (a header name or a 1-based index).
+* a header row names the columns; a unit in ``[..]`` or ``(..)``, or a suffix (``_s``,
+  ``_ms``, ``_us``; ``strain_ue``), is read (units in :mod:`chisel.damping.units`). A strain
+  column whose unit is unknown is refused; one with no unit, or a file without a header, is
+  refused unless ``units`` (``--units``) gives it: the amplitude carries the gauge factor, so
+  m/m is never assumed. ``units`` that disagrees with the header's unit is refused too. A time
+  column without a unit is in seconds;
+* columns: one column is strain (``--fs`` required, or a ``Sample rate: 250000 Hz`` line of
+  the preamble); two are time and strain unless the first one is a sample index (named
+  index/sample/n, or integer steps of 1 with no time name), which is refused without a rate
+  rather than taken as time; more than two need ``time_column``/``strain_column`` (a header
+  name or a 1-based index). A preamble's sample rate is used only without a time column and
+  without ``--fs``.
 
 TDMS (:func:`read_tdms`): without ``channel``, the one channel whose name says strain or whose
 ``unit_string`` is a strain unit is taken, and the choice is noted; the sample rate is
@@ -25,6 +26,7 @@ import re
 from pathlib import Path
 
 import numpy as np
+from chisel.damping.csvtable import Table, check_encoding, decode, parse_table, preamble_rates
 from chisel.damping.records import (
     MIN_SAMPLES,
     RawRecord,
@@ -32,71 +34,43 @@ from chisel.damping.records import (
     fail,
     sample_rate_from_time,
 )
+from chisel.damping.units import (
+    NAME_UNITS,
+    STRAIN_UNITS,
+    STRAIN_UNITS_HELP,
+    TIME_UNITS,
+    canonical,
+    check_units_option,
+    strain_factor,
+    time_factor,
+)
 from numpy.typing import NDArray
 
-TIME_UNITS = {"s": 1.0, "sec": 1.0, "ms": 1e-3, "us": 1e-6, "µs": 1e-6}  #: to seconds
-STRAIN_UNITS = {"m/m": 1.0, "strain": 1.0, "-": 1.0, "mm/m": 1e-3, "µm/m": 1e-6, "um/m": 1e-6,
-                "µε": 1e-6, "με": 1e-6, "ue": 1e-6, "microstrain": 1e-6}  #: to strain [-]
 INDEX_NAMES = ("index", "sample", "n", "#", "no")  #: header names of a sample-index column
-
-
-def _split(line: str) -> tuple[str | None, bool]:
-    """(delimiter, decimal comma) of a data row."""
-    for d in (";", "\t"):
-        if d in line:
-            return d, "," in line
-    if "," in line:
-        return ",", False
-    return None, "," in line
-
-
-def _cells(line: str, delim: str | None, comma: bool) -> list[str]:
-    parts = [p.strip() for p in (line.split(delim) if delim else line.split())]
-    return [p.replace(",", ".") for p in parts] if comma else parts
-
-
-def _numeric(cells: list[str]) -> bool:
-    try:
-        [float(v) for v in cells]
-    except ValueError:
-        return False
-    return True
+_SUFFIX = re.compile(r"^(.*?)_(s|ms|us|[µμ]s|ue|[µμ][εϵɛ]|mm/m|um/m|[µμ]m/m|microstrain)$",
+                     re.IGNORECASE)  #: "time_ms", "strain_ue": a name and a unit
 
 
 def _name_unit(header: str) -> tuple[str, str | None]:
-    """("time", "ms") from "Time [ms]", "time (ms)" or "time_ms"."""
+    """("time", "ms") from "Time [ms]", "time (ms)" or "time_ms"; ("µε", "µε") from "µε"."""
     h = header.strip().strip('"').strip()
     m = re.match(r"^(.*?)\s*[\[(]\s*([^\])]*)\s*[\])]\s*$", h)
     if m:
         return m.group(1).strip().lower(), m.group(2).strip()
-    m = re.match(r"^(.*?)_(s|ms|us)$", h, re.IGNORECASE)
+    m = _SUFFIX.match(h)
     if m:
-        return m.group(1).lower(), m.group(2).lower()
-    return h.lower(), None
+        return m.group(1).lower(), m.group(2)
+    return h.lower(), (h if canonical(h) in NAME_UNITS else None)
 
 
-def parse_table(source: str, text: str) -> tuple[list[str], NDArray[np.float64]]:
-    """(header cells or [], data rows) of a delimited text file."""
-    lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
-    if not lines:
-        raise fail(source, "empty file (no data rows)")
-    data_line = lines[1] if len(lines) > 1 else lines[0]
-    delim, comma = _split(data_line)
-    header: list[str] = []
-    first = _cells(lines[0], delim, comma)
-    if not _numeric(first):
-        header, lines = [c for c in (lines[0].split(delim) if delim else lines[0].split())], \
-            lines[1:]
-    if not lines:
-        raise fail(source, "empty file (a header but no data rows)")
-    rows = [_cells(ln, delim, comma) for ln in lines]
-    width = len(rows[0])
-    for i, parts in enumerate(rows):
-        if len(parts) != width:
-            raise fail(source, f"data row {i + 1} has {len(parts)} columns, expected {width}")
-        if not _numeric(parts):
-            raise fail(source, f"data row {i + 1} is not numeric: {parts!r:.60}")
-    return header, np.array(rows, float)
+def check_csv_options(*, units: str | None = None, encoding: str | None = None,
+                      skip_rows: int | None = None) -> None:
+    """``ValueError`` naming the option and value for a bad ``units``, ``encoding`` or
+    ``skip_rows`` (``--units``, ``--encoding``, ``--skip-rows``), before any file is read."""
+    check_units_option(units)
+    check_encoding(encoding)
+    if skip_rows is not None and not (isinstance(skip_rows, int) and skip_rows >= 0):
+        raise ValueError(f"skip_rows (--skip-rows) must be an integer >= 0, got {skip_rows!r}")
 
 
 def _column(source: str, header: list[str], width: int, which: str | int, kind: str) -> int:
@@ -116,16 +90,41 @@ def _column(source: str, header: list[str], width: int, which: str | int, kind: 
                        f"{', '.join(header) or 'unnamed'}")
 
 
-def _scale(source: str, header: list[str], k: int, table: dict[str, float], kind: str) -> float:
-    if not header:
-        return 1.0
-    _, unit = _name_unit(header[k])
+def _time_scale(source: str, header: list[str], k: int) -> float:
+    """Seconds per unit of time column ``k`` (no header or no unit: seconds)."""
+    unit = _name_unit(header[k])[1] if header else None
     if unit is None:
         return 1.0
-    if unit.lower() not in {u.lower() for u in table}:
-        raise fail(source, f"unknown {kind} unit {unit!r} in column {header[k]!r}; known: "
-                           f"{', '.join(table)}")
-    return {u.lower(): v for u, v in table.items()}[unit.lower()]
+    factor = time_factor(unit)
+    if factor is None:
+        raise fail(source, f"unknown time unit {unit!r} in column {header[k]!r}; known: "
+                           f"{', '.join(TIME_UNITS)} (µ: U+00B5 or U+03BC)")
+    return factor
+
+
+def _strain_scale(source: str, header: list[str], k: int,
+                  units: str | None) -> tuple[float, str]:
+    """(strain per unit of column ``k``, a note or "") from its header unit and ``units``."""
+    given = check_units_option(units)
+    name = repr(header[k]) if header else "1 (no header)"
+    unit = _name_unit(header[k])[1] if header else None
+    factor = None if unit is None else strain_factor(unit)
+    if given is None:
+        if unit is None:
+            where = f"column {k + 1} {name} has no strain unit" if header else \
+                "no header, so the strain column has no unit"
+            raise fail(source, f"{where}, and none is assumed (the amplitude carries the "
+                               f"gauge factor): give --units (um/m, mm/m, m/m, ue, ...) or "
+                               f"write it in the header, e.g. 'strain [um/m]'")
+        if factor is None:
+            raise fail(source, f"unknown strain unit {unit!r} in column {name}; known: "
+                               f"{STRAIN_UNITS_HELP} (or give the unit with --units)")
+        return factor, ""
+    if factor is not None and factor != given:
+        raise fail(source, f"--units {units} disagrees with the unit {unit!r} of column {name}")
+    if unit is not None and factor is None:
+        return given, f"column {name}: unit {unit!r} is no strain unit; --units {units} used"
+    return given, ""
 
 
 def _is_index(header: list[str], col: NDArray[np.float64]) -> bool:
@@ -164,38 +163,95 @@ def _choose(source, header, data, time_column, strain_column, sample_rate):
     return 0, 1
 
 
+def _table_notes(table: Table, encoding: str, skip_rows: int | None) -> list[str]:
+    """What the reader chose: a non-UTF-8 encoding, the preamble lines skipped."""
+    notes = []
+    if encoding not in ("utf-8", "utf-8-sig"):
+        notes.append(f"decoded as {encoding}")
+    text = [ln for ln, t in table.preamble if not t.lstrip().startswith("#")]
+    if skip_rows:
+        notes.append(f"{skip_rows} lines skipped (--skip-rows); the table starts on line "
+                     f"{table.start_line}")
+    elif text:
+        notes.append(f"{len(text)} preamble lines skipped (lines {text[0]}-{text[-1]}); the "
+                     f"table starts on line {table.start_line}")
+    return notes
+
+
+def _preamble_rate(source: str, found: list[tuple[float, str]]) -> tuple[float, str]:
+    """(rate [Hz], note) of the preamble's sample-rate lines; raise if they disagree."""
+    if any(abs(f / found[0][0] - 1.0) > 1e-9 for f, _ in found):
+        raise fail(source, f"the preamble gives {len(found)} different sample rates "
+                           f"({'; '.join(w for _, w in found)}): give --fs HZ")
+    return found[0][0], f"sample rate {found[0][0]:.6g} Hz from the preamble ({found[0][1]})"
+
+
 def read_csv(path: str | Path, *, sample_rate: float | None = None,
-             time_column: str | int | None = None,
-             strain_column: str | int | None = None) -> RawRecord:
+             time_column: str | int | None = None, strain_column: str | int | None = None,
+             units: str | None = None, encoding: str | None = None,
+             skip_rows: int | None = None) -> RawRecord:
     """Read a delimited text record (module docstring for the layout rules).
 
-    Given both a time column and ``sample_rate`` [Hz], they must agree to 0.1 %.
+    Parameters
+    ----------
+    path
+        The file.
+    sample_rate
+        [Hz]; given with a time column, the two must agree to 0.1 %.
+    time_column, strain_column
+        Header name or 1-based index (needed with more than two columns).
+    units
+        Unit of the strain column (``um/m``, ``mm/m``, ``m/m``, ``ue``, ...): required when
+        the header gives none.
+    encoding
+        Text encoding; None: detected (:mod:`chisel.damping.csvtable`).
+    skip_rows
+        Lines of the file before the header (or first data row); None: found.
+
+    Returns
+    -------
+    RawRecord
+        Its ``notes`` say what was detected (encoding, preamble lines skipped, a rate from
+        the preamble). Any bad input raises ``ValueError`` naming the file.
     """
     source = str(path)
     try:
-        text = Path(path).read_text(encoding="utf-8-sig", errors="strict")
-    except (OSError, UnicodeDecodeError) as err:
+        check_csv_options(units=units, encoding=encoding, skip_rows=skip_rows)
+    except ValueError as err:
+        raise fail(source, str(err)) from None
+    try:
+        data = Path(path).read_bytes()
+    except OSError as err:
         raise fail(source, f"cannot read ({err})") from None
-    header, data = parse_table(source, text)
-    if data.shape[0] < MIN_SAMPLES:
-        raise fail(source, f"{data.shape[0]} samples; at least {MIN_SAMPLES} are needed")
-    tk, sk = _choose(source, header, data, time_column, strain_column, sample_rate)
-    samples = data[:, sk] * _scale(source, header, sk, STRAIN_UNITS, "strain")
+    text, used = decode(source, data, encoding)
+    table = parse_table(source, text, skip_rows=skip_rows)
+    notes = _table_notes(table, used, skip_rows)
+    if table.data.shape[0] < MIN_SAMPLES:
+        raise fail(source, f"{table.data.shape[0]} samples; at least {MIN_SAMPLES} are needed")
+    found = preamble_rates(table.preamble) if sample_rate is None else []
+    hint = sample_rate if sample_rate is not None else (found[0][0] if found else None)
+    tk, sk = _choose(source, table.header, table.data, time_column, strain_column, hint)
+    scale, unit_note = _strain_scale(source, table.header, sk, units)
+    samples = table.data[:, sk] * scale
     if tk is None:
-        rate, t0 = float(sample_rate), 0.0
+        rate, t0 = sample_rate, 0.0
+        if sample_rate is None:  # no time column, no --fs: _choose found a preamble rate
+            rate, rate_note = _preamble_rate(source, found)
+            notes.append(rate_note)
     else:
-        t = data[:, tk] * _scale(source, header, tk, TIME_UNITS, "time")
+        t = table.data[:, tk] * _time_scale(source, table.header, tk)
         rate, t0 = sample_rate_from_time(source, t), float(t[0])
         if sample_rate is not None and abs(sample_rate / rate - 1.0) > 1e-3:
             raise fail(source, f"--fs {sample_rate} Hz disagrees with the time column "
                                f"({rate:.6g} Hz)")
     check_samples(source, samples, rate)
-    return RawRecord(source=source, samples=samples, sample_rate=rate, start_time=t0)
+    return RawRecord(source=source, samples=samples, sample_rate=rate, start_time=t0,
+                     notes=(*notes, *([unit_note] if unit_note else [])))
 
 
 def _says_strain(ch) -> bool:
-    unit = str(ch.properties.get("unit_string", "")).strip().lower()
-    return "strain" in ch.name.lower() or unit in {u.lower() for u in STRAIN_UNITS} - {"-"}
+    unit = canonical(str(ch.properties.get("unit_string", "")))
+    return "strain" in ch.name.lower() or unit in set(STRAIN_UNITS) - {"-"}
 
 
 def _pick(source: str, tdms, group: str | None, channel: str | None):
@@ -248,7 +304,7 @@ def read_tdms(path: str | Path, *, group: str | None = None, channel: str | None
     if raw.dtype.kind not in "biuf":
         raise fail(label, f"channel holds {raw.dtype} values, not numbers")
     unit = str(ch.properties.get("unit_string", "")).strip()
-    scale = {u.lower(): v for u, v in STRAIN_UNITS.items()}.get(unit.lower(), 1.0)
+    scale = strain_factor(unit) or 1.0
     samples = np.asarray(raw, float) * scale
     check_samples(label, samples, rate)
     start = float(ch.properties.get("wf_start_offset", 0.0))

@@ -163,9 +163,11 @@ def sample_rate_from_time(source: str, t: NDArray[np.float64]) -> float:
 
 def read_record(path: str | Path, *, sample_rate: float | None = None, group: str | None = None,
                 channel: str | None = None, time_column: str | int | None = None,
-                strain_column: str | int | None = None) -> RawRecord:
-    """Read ``path`` by its suffix: ``.tdms`` through npTDMS, anything else as CSV text
-    (:mod:`chisel.damping.readers`)."""
+                strain_column: str | int | None = None, units: str | None = None,
+                encoding: str | None = None, skip_rows: int | None = None) -> RawRecord:
+    """Read ``path`` by its suffix: ``.tdms`` through npTDMS, ``.uff``/``.unv`` as UFF dataset
+    58, anything else as CSV text (:func:`chisel.damping.readers.read_csv`, which takes
+    ``time_column``, ``strain_column``, ``units``, ``encoding`` and ``skip_rows``)."""
     from chisel.damping.readers import read_csv, read_tdms
 
     path = Path(path)
@@ -173,20 +175,22 @@ def read_record(path: str | Path, *, sample_rate: float | None = None, group: st
         raise fail(str(path), "is a directory, not a record file")
     if not path.is_file():
         raise fail(str(path), "no such file")
+    csv_only = {"--time-column": time_column, "--strain-column": strain_column,
+                "--units": units, "--encoding": encoding, "--skip-rows": skip_rows}
+    given = [k for k, v in csv_only.items() if v is not None]
+    if path.suffix.lower() in (".tdms", ".uff", ".unv") and given:
+        raise fail(str(path), f"{'/'.join(given)} apply to CSV files only")
     if path.suffix.lower() == ".tdms":
-        if time_column is not None or strain_column is not None:
-            raise fail(str(path), "--time-column/--strain-column apply to CSV files only")
         return read_tdms(path, group=group, channel=channel, sample_rate=sample_rate)
     if path.suffix.lower() in (".uff", ".unv"):  # dataset 58 (chisel.damping.uff)
         from chisel.damping.uff import read_uff
 
-        if time_column is not None or strain_column is not None:
-            raise fail(str(path), "--time-column/--strain-column apply to CSV files only")
         return read_uff(path, sample_rate=sample_rate, group=group, channel=channel)
     if group is not None or channel is not None:
         raise fail(str(path), "--group/--channel apply to TDMS files only")
     return read_csv(path, sample_rate=sample_rate, time_column=time_column,
-                    strain_column=strain_column)
+                    strain_column=strain_column, units=units, encoding=encoding,
+                    skip_rows=skip_rows)
 
 
 def _clipped_runs(x: NDArray[np.float64]) -> NDArray[np.bool_]:
@@ -283,8 +287,10 @@ def prepare(raw: RawRecord) -> Record:
 
 def load_record(path: str | Path, *, sample_rate: float | None = None,
                 group: str | None = None, channel: str | None = None,
-                time_column: str | int | None = None,
-                strain_column: str | int | None = None) -> Record:
+                time_column: str | int | None = None, strain_column: str | int | None = None,
+                units: str | None = None, encoding: str | None = None,
+                skip_rows: int | None = None) -> Record:
     """:func:`read_record` then :func:`prepare`."""
     return prepare(read_record(path, sample_rate=sample_rate, group=group, channel=channel,
-                               time_column=time_column, strain_column=strain_column))
+                               time_column=time_column, strain_column=strain_column,
+                               units=units, encoding=encoding, skip_rows=skip_rows))

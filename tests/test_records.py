@@ -42,13 +42,17 @@ def test_tdms_round_trip_and_channel_choice(tmp_path):
         read_record(path, group="G", channel="X")
 
 
-def test_strain_only_csv_needs_sample_rate(tmp_path):
+def test_strain_only_csv_needs_sample_rate_and_units(tmp_path):
     rec = _record(seed=3)
     path = tmp_path / "one.csv"
     np.savetxt(path, rec.strain)
     with pytest.raises(ValueError, match=r"one\.csv: one column .*--fs"):
         read_csv(path)
-    assert read_csv(path, sample_rate=250e3).samples.size == rec.strain.size
+    with pytest.raises(ValueError, match=r"one\.csv: no header, so the strain column has no "
+                                         r"unit.*--units"):
+        read_csv(path, sample_rate=250e3)
+    raw = read_csv(path, sample_rate=250e3, units="m/m")
+    np.testing.assert_array_equal(raw.samples, rec.strain)
 
 
 def test_clipped_record_is_flagged_and_clipped_peaks_excluded(tmp_path):
@@ -79,7 +83,7 @@ def _write(tmp_path, name, text):
 
 def _rows(t, y):
     body = "".join(f"{float(a)!r},{float(b)!r}\n" for a, b in zip(t, y, strict=True))
-    return "time_s,strain\n" + body
+    return "time_s,strain [m/m]\n" + body
 
 
 T = np.arange(200) / 1e5
@@ -88,7 +92,7 @@ Y = np.sin(2 * np.pi * 5e3 * T)
 
 @pytest.mark.parametrize(("name", "text", "message"), [
     ("empty.csv", "", "empty file"),
-    ("header.csv", "time_s,strain\n", "a header but no data rows"),
+    ("header.csv", "time_s,strain [m/m]\n", "a header but no data rows"),
     ("nan.csv", _rows(T, np.where(np.arange(200) == 7, np.nan, Y)), "NaN/inf strain"),
     ("back.csv", _rows(np.where(np.arange(200) == 50, 0.0, T), Y), "not increasing at row 50"),
     ("gap.csv", _rows(np.delete(np.arange(201) / 1e5, 100), Y), "irregular"),
