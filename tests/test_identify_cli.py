@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 from chisel.studies.cli import main
 
@@ -35,7 +36,7 @@ def test_single_file_json_schema(records, capsys, tmp_path):
 
 def test_several_files_with_one_bad(records, capsys, tmp_path):
     bad = tmp_path / "bad.csv"
-    bad.write_text("time_s,strain\n0,nan\n")
+    bad.write_text("time_s,strain [m/m]\n0,nan\n")
     png = tmp_path / "ov.png"
     rc = main(["identify", str(records[0]), str(bad), str(records[1]), "--json",
                "--method", "logdec", "--plot", str(png)])
@@ -67,7 +68,9 @@ def test_bad_option_exits_2_before_work(records, capsys):
 
 @pytest.mark.parametrize(("opts", "message"), [
     (["--hum-hz", "nan"], "--hum-hz"), (["--fmin", "9000", "--fmax", "5000"], "--fmax"),
-    (["--fs", "-1"], "--fs")])
+    (["--fs", "-1"], "--fs"), (["--encoding", "klingon"], "--encoding) must be a text"),
+    (["--units", "volt"], "--units) must be a strain unit"),
+    (["--skip-rows", "-1"], "--skip-rows")])
 def test_bad_options_are_refused_before_any_file_is_read(capsys, opts, message):
     assert main(["identify", "missing.csv", *opts]) == 2
     err = capsys.readouterr().err
@@ -77,7 +80,7 @@ def test_bad_options_are_refused_before_any_file_is_read(capsys, opts, message):
 def test_all_files_bad_exits_2_and_names_each(tmp_path, capsys):
     empty, flat = tmp_path / "empty.csv", tmp_path / "flat.csv"
     empty.write_text("")
-    flat.write_text("time_s,strain\n" + "".join(f"{i * 1e-5},0.0\n" for i in range(100)))
+    flat.write_text("time_s,strain [m/m]\n" + "".join(f"{i * 1e-5},0.0\n" for i in range(100)))
     assert main(["identify", str(empty), str(flat), str(tmp_path), "--json"]) == 2
     failed = json.loads(capsys.readouterr().out)["failed"]
     reasons = [f["error"] for f in failed]
@@ -98,3 +101,79 @@ def test_help_states_the_exit_status(capsys):
     with pytest.raises(SystemExit):
         main(["identify", "--help"])
     assert "exit status: 0 all files identified, 1 some failed" in capsys.readouterr().out
+
+
+@pytest.fixture(scope="module")
+def decay():
+    """(time [s], strain [-]) of a two-mode synthetic record (5 ms, 250 kS/s)."""
+    from chisel.damping.synthetic import RecordSpec, SyntheticMode, generate
+
+    modes = (SyntheticMode(frequency_hz=5690.0, xi=0.02, amplitude=1e-4),
+             SyntheticMode(frequency_hz=15900.0, xi=0.03, amplitude=5e-5))
+    rec = generate(RecordSpec(modes=modes, duration=5e-3, snr_db=50.0, seed=4))
+    return rec.time, rec.strain
+
+
+def _lab_csv(path, decay, head, *, preamble="", encoding="utf-8"):
+    """The record in µm/m, as a lab's DAQ software writes it."""
+    t, y = decay
+    body = "".join(f"{a:.8e};{b * 1e6:.6f}\n" for a, b in zip(t, y, strict=True))
+    path.write_bytes((preamble + head + "\n" + body).encode(encoding))
+    return path
+
+
+def _identify_json(capsys, *argv) -> tuple[int, dict, str]:
+    code = main(["identify", *map(str, argv), "--json"])
+    out, err = capsys.readouterr()
+    return code, json.loads(out), err
+
+
+def test_windows_file_with_a_preamble_is_identified(decay, tmp_path, capsys):
+    pre = "Date: 2026-03-01\r\nChannel: Gauge 1\r\nSample rate: 250000 Hz\r\n\r\n"
+    path = _lab_csv(tmp_path / "win.csv", decay, "Zeit [s];Dehnung [µm/m]", preamble=pre,
+                    encoding="cp1252")
+    code, data, _ = _identify_json(capsys, path)
+    assert code == 0
+    notes = data["record"]["notes"]
+    assert "decoded as cp1252" in notes and any("3 preamble lines skipped" in n for n in notes)
+    assert [round(m["fn_hz"], -1) for m in data["modes"]] == [5690.0, 15900.0]
+    # µm/m read as 1e-6: the peak is the synthetic record's ~1e-4 strain, not ~100
+    assert 0.5 * np.max(np.abs(decay[1])) < data["record"]["peak"] < 1.5 * np.max(np.abs(decay[1]))
+
+
+def test_greek_mu_is_the_micro_sign(decay, tmp_path, capsys):
+    peaks = []
+    for name, mu in (("micro.csv", "\u00b5"), ("greek.csv", "\u03bc")):
+        path = _lab_csv(tmp_path / name, decay, f"time [s];strain [{mu}m/m]")
+        code, data, _ = _identify_json(capsys, path)
+        assert code == 0
+        peaks.append(data["record"]["peak"])
+    assert peaks[0] == peaks[1]
+
+
+def test_unitless_header_is_refused_in_one_line_unless_units(decay, tmp_path, capsys):
+    path = _lab_csv(tmp_path / "nounit.csv", decay, "time;strain")
+    code, data, err = _identify_json(capsys, path)
+    assert code == 2
+    assert "\n" not in data["error"] and data["error"].startswith(f"{path}: column 2 'strain'")
+    assert "--units" in data["error"]
+    assert "Traceback" not in err
+    code, data, _ = _identify_json(capsys, path, "--units", "um/m")
+    assert code == 0 and data["record"]["peak"] < 1e-3  # strain, not µm/m taken as m/m
+
+
+def test_encoding_and_skip_rows_options(decay, tmp_path, capsys):
+    le = _lab_csv(tmp_path / "le.csv", decay, "time [s];strain [µm/m]", encoding="utf-16-le")
+    assert _identify_json(capsys, le)[0] == 2  # UTF-16 without a byte-order mark: not guessed
+    assert _identify_json(capsys, le, "--encoding", "utf-16-le")[0] == 0
+    kv = _lab_csv(tmp_path / "kv.csv", decay, "time [s];strain [µm/m]",
+                  preamble="Samples;Rate\n1750;250000\n")
+    code, data, _ = _identify_json(capsys, kv)
+    assert code == 2 and "data row 2 is not numeric" in data["error"]
+    code, data, _ = _identify_json(capsys, kv, "--skip-rows", "2")
+    assert code == 0 and any("--skip-rows" in n for n in data["record"]["notes"])
+
+
+def test_csv_options_are_refused_for_tdms(records, capsys):
+    code, data, _ = _identify_json(capsys, records[1], "--units", "um/m")
+    assert code == 2 and "--units apply to CSV files only" in data["error"]

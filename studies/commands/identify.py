@@ -35,6 +35,15 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
                    help="CSV time column, by header name or 1-based index")
     p.add_argument("--strain-column", metavar="NAME|K",
                    help="CSV strain column, by header name or 1-based index")
+    p.add_argument("--units", metavar="UNIT",
+                   help="CSV strain unit where the header gives none (or there is no header): "
+                        "um/m, mm/m, m/m, ue, ...")
+    p.add_argument("--encoding", metavar="NAME",
+                   help="CSV text encoding, e.g. cp1252 (default: detected: UTF-8/16 by "
+                        "byte-order mark, UTF-8, else cp1252)")
+    p.add_argument("--skip-rows", type=int, metavar="N",
+                   help="CSV lines before the header (default: found: the first line followed "
+                        "by numeric rows of its width)")
     p.add_argument("--fmin", type=float, default=500.0, metavar="HZ",
                    help="lowest mode frequency searched (500)")
     p.add_argument("--fmax", type=float, metavar="HZ",
@@ -67,6 +76,9 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
 
 def _options(args: argparse.Namespace):
     from chisel.damping.identify import IdentifyOptions
+    from chisel.damping.readers import check_csv_options
+
+    check_csv_options(units=args.units, encoding=args.encoding, skip_rows=args.skip_rows)
 
     if args.fs is not None and not args.fs > 0:
         raise ValueError(f"--fs must be > 0 Hz, got {args.fs}")
@@ -88,7 +100,8 @@ def _one(file: Path, args: argparse.Namespace, options, params: ChiselParams, se
 
     log.info("identifying %s", file)
     record = load_record(file, sample_rate=args.fs, group=args.group, channel=args.channel,
-                         time_column=args.time_column, strain_column=args.strain_column)
+                         time_column=args.time_column, strain_column=args.strain_column,
+                         units=args.units, encoding=args.encoding, skip_rows=args.skip_rows)
     for note in record.notes:
         log.info("%s", note)
     result = identify(record, options)
