@@ -37,13 +37,13 @@ from chisel.damping.rayleighfit import RayleighFit, fit_rayleigh
 from chisel.damping.records import Record
 from chisel.damping.spectrum import Peak, spectrum, spectrum_peaks
 from chisel.damping.subspace import Stabilisation, stabilisation
+from chisel.damping.systematic import window_segment, xi_systematic
 from chisel.damping.timefit import (
     ModeFit,
     Segment,
     TimeFit,
     fit_segments,
     predict,
-    segment,
     significance,
 )
 from numpy.typing import NDArray
@@ -99,11 +99,12 @@ class ModeEstimate:
     f_std_hz: float  #: [Hz] (NaN where the estimator gives none)
     fn_hz: float  #: undamped natural frequency f* / √(1 − ξ²) [Hz]
     xi: float  #: damping ratio [-]
-    xi_std: float  #: [-]
+    xi_std: float  #: [-] of the noise
     method: str  #: estimator name
+    xi_sys: float = 0.0  #: systematic std of ξ [-] (:mod:`.systematic`); 0: none found/sought
 
     def to_dict(self) -> dict:
-        """``{f_hz, f_std_hz, fn_hz, xi, xi_std, method}``."""
+        """``{f_hz, f_std_hz, fn_hz, xi, xi_std, method, xi_sys}``."""
         return dict(self.__dict__)
 
 
@@ -251,8 +252,7 @@ def _one_pass(record: Record, options: IdentifyOptions, decay: NDArray[np.float6
     win, notes = fit_window(record, stab)
     poles = _above_noise(stab, record, win.stop - win.start)
     y = record.signal[win]
-    seg = segment(y, fs, t0=win.start / fs, keep=record.keep[win], hum_hz=options.hum_hz,
-                  noise=record.noise_rms)
+    seg = window_segment(record, win, hum_hz=options.hum_hz)
     poles = _significant(seg, poles)
     fit = None
     for _ in range(PRUNE_ROUNDS):
@@ -277,8 +277,9 @@ def _nearest_peak(peaks: list[Peak], f_hz: float) -> Peak | None:
     return best if abs(best.frequency_hz - f_hz) <= 3 * best.resolution_hz else None
 
 
-def _from_fit(m: ModeFit) -> ModeEstimate:
-    return ModeEstimate(m.damped_hz, m.damped_hz_std, m.natural_hz, m.xi, m.xi_std, "fit")
+def _from_fit(m: ModeFit, xi_sys: float) -> ModeEstimate:
+    return ModeEstimate(m.damped_hz, m.damped_hz_std, m.natural_hz, m.xi, m.xi_std, "fit",
+                        xi_sys)
 
 
 def _from_decay(d: DecayEstimate, method: str) -> ModeEstimate:
@@ -338,7 +339,8 @@ def identify(record: Record, options: IdentifyOptions | None = None) -> Identifi
     notes += _count_note(len(fit.modes), options.n_modes, stab.f_range_hz[1])
     noise = record.noise_rms if math.isfinite(record.noise_rms) else fit.residual_rms
     stop = max(win.stop, record.analysis_start + MIN_FIT_SAMPLES)  # contiguous, after clipping
-    estimators = {"fit": tuple(_from_fit(m) for m in fit.modes[:n]),
+    sys = xi_systematic([record], [win], fit, hum_hz=options.hum_hz)
+    estimators = {"fit": tuple(_from_fit(fit.modes[i], float(sys[i])) for i in range(n)),
                   **single_mode_estimates(record, fit, n, noise, stop)}
     chosen = estimators[options.method]
     k = next((i for i, m in enumerate(chosen) if m is None), len(chosen))

@@ -7,8 +7,9 @@ bandwidth), and one variable-projection fit over every record's samples
 (:func:`chisel.damping.timefit.fit_segments`) estimates f and ξ shared by all records with an
 amplitude and phase per record, each record weighted by 1/σ of its own noise. A mode is kept
 if it is ``SIGNIFICANCE`` standard deviations above zero in at least one record. α, β follow
-from the joint modes with their covariance and χ² verdict
-(:mod:`chisel.damping.rayleighfit`); the per-record values stay beside the joint ones.
+from the joint modes with their covariance and χ² test (:mod:`chisel.damping.rayleighfit`; ξ's
+systematic error from a later window start, :mod:`chisel.damping.systematic`); the per-record
+values stay beside the joint ones.
 """
 
 from __future__ import annotations
@@ -26,7 +27,8 @@ from chisel.damping.identify import (
     fit_window,
 )
 from chisel.damping.rayleighfit import RayleighFit, fit_rayleigh
-from chisel.damping.timefit import TimeFit, fit_segments, segment
+from chisel.damping.systematic import window_segment, xi_systematic
+from chisel.damping.timefit import TimeFit, fit_segments
 
 MATCH_F = 0.01  #: relative frequency tolerance for one mode in two records
 RATE_MATCH = 1e-6  #: sample rates within this (relative) are one rate (CSV time rounding)
@@ -112,12 +114,10 @@ def identify_joint(results: list[Identification],
     if max(rates) / min(rates) - 1.0 > RATE_MATCH:
         raise ValueError(f"a joint fit needs one sample rate, got "
                          f"{', '.join(f'{f:.6g}' for f in rates)} Hz")
-    segs = []
-    for r in results:
-        win, _ = fit_window(r.record, r.stabilisation)
-        segs.append(segment(r.record.signal[win], r.record.sample_rate,
-                            t0=win.start / r.record.sample_rate, keep=r.record.keep[win],
-                            hum_hz=options.hum_hz, noise=r.record.noise_rms))
+    records = [r.record for r in results]
+    windows = [fit_window(r.record, r.stabilisation)[0] for r in results]
+    segs = [window_segment(r, w, hum_hz=options.hum_hz)
+            for r, w in zip(records, windows, strict=True)]
     poles = np.array([_start(g) for g in _groups(results)])
     fit = fit_segments(segs, poles)
     strong = np.max(fit.amplitudes / np.maximum(fit.amplitude_stds, 1e-300), axis=0)
@@ -127,8 +127,9 @@ def identify_joint(results: list[Identification],
                                                    2 * math.pi * m.damped_hz)
                                            for m, k in zip(fit.modes, keep, strict=True) if k]))
     n = min(len(fit.modes), options.n_modes or len(fit.modes))
+    sys = xi_systematic(records, windows, fit, hum_hz=options.hum_hz)
     modes = tuple(ModeEstimate(m.damped_hz, m.damped_hz_std, m.natural_hz, m.xi, m.xi_std,
-                               "joint fit") for m in fit.modes[:n])
+                               "joint fit", float(sys[i])) for i, m in enumerate(fit.modes[:n]))
     return JointIdentification(modes=modes, fit=fit, records=tuple(results),
                                per_record=_own(results, list(modes)),
                                rayleigh=fit_rayleigh(modes) if n >= 2 else None)

@@ -217,6 +217,47 @@ def significance(seg: Segment, poles: NDArray[np.complex128]) -> NDArray[np.floa
     return amp[0] / np.maximum(std[0], 1e-300)
 
 
+def _covariance(theta, segs, resid, jac) -> tuple[float, NDArray[np.float64]]:
+    """(s², cov θ): s²(JᵀJ)⁻¹ scaled by the noise colour at each mode (module docstring)."""
+    n_lin = sum(len(theta) + g.q.shape[1] for g in segs)
+    dof = max(len(resid) - len(theta) - n_lin, 1)
+    s2 = float(resid @ resid) / dof
+    colour = _colour(segs, theta, theta[1::2] / (2 * math.pi))
+    scale = 1.0 / np.maximum(np.linalg.norm(jac, axis=0), 1e-300)
+    cov = s2 * scale[:, None] * np.linalg.pinv((jac * scale).T @ (jac * scale)) * scale
+    d = np.repeat(colour, 2)
+    return s2, d[:, None] * cov * d
+
+
+def _theta(fit: TimeFit) -> NDArray[np.float64]:
+    """(σ_k, ω_k) interleaved [1/s, rad/s] of ``fit``'s modes, in their order."""
+    return np.array([(m.xi * 2 * math.pi * m.natural_hz, 2 * math.pi * m.damped_hz)
+                     for m in fit.modes]).ravel()
+
+
+@one_blas_thread
+def one_step(segs: list[Segment], fit: TimeFit) -> tuple[NDArray[np.float64],
+                                                        NDArray[np.float64]]:
+    """(ξ, ξ_std) of ``fit``'s modes on other ``segs``, after one Gauss–Newton step from its
+    (σ, ω): the one-step estimator, as good as the full refit to first order in the move.
+    ξ_std as :func:`fit_segments` gives it, from the Jacobian at the start and the residual
+    after the step.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        ξ [-] and ξ_std [-], (n_modes,) each, in ``fit.modes`` order.
+    """
+    theta = _theta(fit)
+    jac = _jacobian(theta, segs)
+    scale = 1.0 / np.maximum(np.linalg.norm(jac, axis=0), 1e-300)
+    theta = theta + np.linalg.lstsq(jac * scale, -_residuals(theta, segs), rcond=None)[0] * scale
+    _, cov = _covariance(theta, segs, _residuals(theta, segs), jac)
+    modes = [_mode(theta[2 * k:2 * k + 2], cov[2 * k:2 * k + 2, 2 * k:2 * k + 2], math.nan,
+                   math.nan, math.nan) for k in range(len(fit.modes))]
+    return np.array([m.xi for m in modes]), np.array([m.xi_std for m in modes])
+
+
 @one_blas_thread
 def fit_segments(segs: list[Segment], poles: NDArray[np.complex128]) -> TimeFit:
     """Least-squares fit of damped sinusoids started at ``poles`` (s = −σ + iω, Im s > 0).
@@ -238,15 +279,7 @@ def fit_segments(segs: list[Segment], poles: NDArray[np.complex128]) -> TimeFit:
                         max_nfev=MAX_NFEV_PER_PARAMETER * len(theta0))
     theta = sol.x
     resid = _residuals(theta, segs)
-    jac = _jacobian(theta, segs)
-    n_lin = sum(len(theta) + g.q.shape[1] for g in segs)
-    dof = max(len(resid) - len(theta) - n_lin, 1)
-    s2 = float(resid @ resid) / dof
-    colour = _colour(segs, theta, theta[1::2] / (2 * math.pi))
-    scale = 1.0 / np.maximum(np.linalg.norm(jac, axis=0), 1e-300)
-    cov = s2 * scale[:, None] * np.linalg.pinv((jac * scale).T @ (jac * scale)) * scale
-    d = np.repeat(colour, 2)
-    cov = d[:, None] * cov * d
+    s2, cov = _covariance(theta, segs, resid, _jacobian(theta, segs))
     amp, amp_std, phase = _amplitudes(theta, segs, s2)
     best = np.argmax(amp / np.maximum(amp_std, 1e-300), axis=0)
     modes = [_mode(theta[2 * k:2 * k + 2], cov[2 * k:2 * k + 2, 2 * k:2 * k + 2],

@@ -9,11 +9,14 @@ import pytest
 from chisel.damping import RayleighCoefficients, rayleigh_coefficients, timefit
 from chisel.damping.decay import hilbert_envelope, log_decrement, ratio_decrement
 from chisel.damping.identify import IdentifyOptions, ModeEstimate, fit_rayleigh, identify, summarize
+from chisel.damping.rayleighfit import CONSISTENT_P, xi_sigma
 from chisel.damping.records import RawRecord, Record, prepare
 from chisel.damping.spectrum import detect_peaks
 from chisel.damping.synthetic import RecordSpec, SyntheticMode, generate, modal_signal
 from chisel.fem1d import chisel_rod, gauge_strain_response
+from chisel.fem1d.modal import rod_modes
 from chisel.studies.overlay import overlay, paper_replica_spec
+from scipy.stats import chi2 as chi2_dist
 from tolerances import (
     BANDPASS_XI_REL,
     CALIBRATION_MIN_FRACTION,
@@ -105,6 +108,8 @@ def test_paper_replica_fit_beats_raw_a1_a7():
     paper_err = abs(ratio_decrement(record.signal) - truth)
     assert fit_err <= SIGMA_BOUND * res.modes[0].xi_std
     assert paper_err > 3 * fit_err, f"paper a1/a7 error {paper_err:.2e}, fit {fit_err:.2e}"
+    assert all(m.xi_sys == 0.0 for m in res.modes)  # complete model: a later start moves xi by
+    # its noise only (damping/systematic.py)
     # eq. 1.2 the paper's way: xi_1 and the damped omega_1*, omega_2*
     w1, w2 = (2 * math.pi * m.f_hz for m in res.modes)
     expected = rayleigh_coefficients(res.modes[0].xi, w1, w2)
@@ -130,6 +135,72 @@ def test_rayleigh_least_squares_recovers_and_tests_consistency():
     off = fit_rayleigh(_estimates(coeffs, fn, xi_offsets=(0.0, 0.0, 0.01)))
     assert off.consistent is False  # a 0.01 offset at xi_std 1e-4 is 100 sigma
     assert fit_rayleigh(_estimates(coeffs, fn[:2], (0.0, 0.0))).consistent is None
+
+
+def test_the_rayleigh_verdict_says_what_was_tested():
+    coeffs = RayleighCoefficients(3153.7, 8.86e-7)
+    fn = (5690.0, 15900.0, 26800.0)
+    test = fit_rayleigh(_estimates(coeffs, fn, xi_offsets=(0.0, 0.0, 0.01))).test
+    assert test.dof == 1 and test.threshold == CONSISTENT_P
+    assert test.statistic > chi2_dist.isf(CONSISTENT_P, 1) and test.p_value < CONSISTENT_P
+    assert test.reason is None
+    assert "chi2 = " in test.sentence and "on 1 dof" in test.sentence
+    assert "not explained by any one Rayleigh law" in test.sentence
+    two = fit_rayleigh(_estimates(coeffs, fn[:2], (0.0, 0.0))).test
+    assert two.consistent is None and math.isnan(two.statistic)
+    assert "two modes" in two.reason and "nothing to test" in two.sentence
+    blind = fit_rayleigh(_estimates(coeffs, fn, std=math.nan)).test
+    assert blind.consistent is None and "no xi standard error" in blind.reason
+
+
+def _rayleigh_modes(coeffs, fn_hz, amplitudes):
+    return tuple(SyntheticMode(frequency_hz=f, xi=float(coeffs.damping_ratios(2 * math.pi * f)),
+                               amplitude=a) for f, a in zip(fn_hz, amplitudes, strict=True))
+
+
+def _noise_free(modes) -> Record:
+    spec = RecordSpec(modes=modes, snr_db=None, bits=None, pretrigger=0.0, duration=5e-3,
+                      full_scale=1.0)
+    return _prepared(spec)[0]
+
+
+def test_noise_free_exact_rayleigh_sinusoids_are_consistent():
+    # xi_std is the round-off's here (~1e-16 of xi); sigma_i are floored at the fit's resolution
+    coeffs = RayleighCoefficients(3153.7, 8.86e-7)
+    modes = _rayleigh_modes(coeffs, (5620.0, 17100.0, 26650.0, 39430.0), (1e-4, 5e-5, 3e-5, 2e-5))
+    res = identify(_noise_free(modes), IdentifyOptions(hum_hz=None))
+    assert len(res.modes) == 4 and res.rayleigh.consistent is True, res.rayleigh.test.sentence
+
+
+def test_noise_free_xi_off_any_rayleigh_law_are_inconsistent():
+    xi = (0.01, 0.03, 0.12, 0.02)  # no alpha/(2 omega) + beta omega/2 passes through these
+    modes = tuple(SyntheticMode(frequency_hz=f, xi=x, amplitude=a) for f, x, a in
+                  zip((5620.0, 17100.0, 26650.0, 39430.0), xi, (1e-4, 5e-5, 3e-5, 2e-5),
+                      strict=True))
+    res = identify(_noise_free(modes), IdentifyOptions(hum_hz=None))
+    assert len(res.modes) == 4
+    assert res.rayleigh.consistent is False and res.rayleigh.test.p_value < CONSISTENT_P
+
+
+def test_noise_free_fem_record_with_an_exact_rayleigh_law_is_consistent(chisel):
+    """`chisel simulate --alpha --beta` then `chisel identify`: every mode of the rod follows
+    the law exactly, but the fit's window starts inside the rod's unresolved high modes (xi
+    0.3-1.5 above 100 kHz, dying within ~20 us), which bias the heavy modes' xi far beyond their
+    noise-free xi_std. The later-start refit (damping/systematic.py) measures that bias."""
+    rod = chisel_rod(chisel)
+    coeffs = RayleighCoefficients(3153.7, 8.86e-7)
+    sim = gauge_strain_response(rod, coeffs, duration=2e-3, sample_rate=1e6, impulse=-0.02)
+    res = identify(prepare(RawRecord(source="fem1d", samples=sim.strain, sample_rate=1e6)))
+    assert len(res.modes) >= 4 and res.rayleigh.test.dof >= 2
+    assert res.rayleigh.consistent is True, res.rayleigh.test.sentence
+    fe_hz = rod_modes(rod).omega / (2 * math.pi)
+    sigma, _ = xi_sigma(res.modes)
+    errors = []
+    for m, s in zip(res.modes, sigma, strict=True):
+        truth = float(coeffs.damping_ratios(2 * math.pi * fe_hz[np.argmin(abs(fe_hz - m.fn_hz))]))
+        errors.append(abs(m.xi - truth))
+        assert errors[-1] <= SIGMA_BOUND * s, (m, truth)  # sigma_i covers the actual error
+    assert max(e / m.xi_std for e, m in zip(errors, res.modes, strict=True)) > SIGMA_BOUND
 
 
 def test_hum_offset_and_close_modes():

@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pytest
 from chisel.studies.cli import main
+from tolerances import LAB_CSV_FN_REL, STRAIN_UNIT_PEAK_REL
 
 
 @pytest.fixture(scope="module")
@@ -136,9 +137,11 @@ def test_windows_file_with_a_preamble_is_identified(decay, tmp_path, capsys):
     assert code == 0
     notes = data["record"]["notes"]
     assert "decoded as cp1252" in notes and any("3 preamble lines skipped" in n for n in notes)
-    assert [round(m["fn_hz"], -1) for m in data["modes"]] == [5690.0, 15900.0]
+    assert [m["fn_hz"] for m in data["modes"]] == pytest.approx([5690.0, 15900.0],
+                                                                rel=LAB_CSV_FN_REL)
     # µm/m read as 1e-6: the peak is the synthetic record's ~1e-4 strain, not ~100
-    assert 0.5 * np.max(np.abs(decay[1])) < data["record"]["peak"] < 1.5 * np.max(np.abs(decay[1]))
+    assert data["record"]["peak"] == pytest.approx(np.max(np.abs(decay[1])),
+                                                   rel=STRAIN_UNIT_PEAK_REL)
 
 
 def test_greek_mu_is_the_micro_sign(decay, tmp_path, capsys):
@@ -159,7 +162,9 @@ def test_unitless_header_is_refused_in_one_line_unless_units(decay, tmp_path, ca
     assert "--units" in data["error"]
     assert "Traceback" not in err
     code, data, _ = _identify_json(capsys, path, "--units", "um/m")
-    assert code == 0 and data["record"]["peak"] < 1e-3  # strain, not µm/m taken as m/m
+    assert code == 0  # and the peak in strain, not µm/m taken as m/m
+    assert data["record"]["peak"] == pytest.approx(np.max(np.abs(decay[1])),
+                                                   rel=STRAIN_UNIT_PEAK_REL)
 
 
 def test_encoding_and_skip_rows_options(decay, tmp_path, capsys):
@@ -177,3 +182,19 @@ def test_encoding_and_skip_rows_options(decay, tmp_path, capsys):
 def test_csv_options_are_refused_for_tdms(records, capsys):
     code, data, _ = _identify_json(capsys, records[1], "--units", "um/m")
     assert code == 2 and "--units apply to CSV files only" in data["error"]
+
+
+def test_text_output_states_the_rayleigh_test(records, tmp_path, capsys):
+    assert main(["identify", str(records[0]), "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert "Rayleigh law not tested (two modes: a two-parameter law fits any two xi" in out
+    assert "consistent: None" not in out
+    # the user's path: a noise-free record of the rod with an exact Rayleigh law
+    sim = tmp_path / "sim.csv"
+    assert main(["simulate", "--alpha", "3153.7", "--beta", "8.86e-7", "--csv", str(sim),
+                 "--plot", str(tmp_path / "sim.png"), "--quiet"]) == 0
+    capsys.readouterr()
+    assert main(["identify", str(sim), "--quiet"]) == 0
+    line = next(ln for ln in capsys.readouterr().out.splitlines()
+                if ln.startswith("Rayleigh test:"))
+    assert "dof of the xi residuals" in line and ": consistent with one Rayleigh law" in line

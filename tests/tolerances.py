@@ -293,3 +293,11 @@ CALCULIX_CURVED_SIZED_REL = 5e-4
 #: so the frame drops out) [mm]: 1e-12 measured (STEP write/read and read_cad's rotation);
 #: 1e-9 is round-off, far below the 0.5 mm sample spacing a misplaced edge would show.
 STEP_SINGULAR_POINT_MM = 1e-9
+
+#: A strain read in a wrong unit is off by 1e3 or more; the prepared record's peak is the file's
+#: less the DC offset removed (measured 1e-5 relative on the 50 dB two-mode record).
+STRAIN_UNIT_PEAK_REL = 1e-2
+
+#: identify on the 5 ms two-mode synth record (50 dB) read from a lab's CSV: f_n off by 1.6e-6
+#: and 1.4e-4 (noise and the 5 ms length); over 10x margin.
+LAB_CSV_FN_REL = 2e-3

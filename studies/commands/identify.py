@@ -195,7 +195,8 @@ def identify_text(objects: list[dict], out: dict, failed: list[dict]) -> str:
             text += (f"\nRayleigh (least squares): alpha = {ray['alpha']:.5g} +- "
                      f"{ray['alpha_std']:.2g} 1/s, beta = {ray['beta']:.4g} +- "
                      f"{ray['beta_std']:.2g} s; eq. 1.2: alpha = {ray['eq_1_2']['alpha']:.5g}, "
-                     f"beta = {ray['eq_1_2']['beta']:.4g}; consistent: {ray['consistent']}")
+                     f"beta = {ray['eq_1_2']['beta']:.4g}"
+                     f"\nRayleigh test: {ray['test']['sentence']}")
         if "overlay" in d:
             text += f"\noverlay R^2 = {d['overlay']['r2']:.3f}: {d['overlay']['png']}"
         text += "".join(f"\nnote: {n}" for n in r.get("notes", []))
@@ -225,8 +226,8 @@ def _joint_text(j: dict) -> str:
     if ray:
         text += (f"\nRayleigh (joint): alpha = {ray['alpha']:.5g} +- {ray['alpha_std']:.2g} 1/s,"
                  f" beta = {ray['beta']:.4g} +- {ray['beta_std']:.2g} s, correlation "
-                 f"{ray['alpha_beta_correlation']:.2f}; chi2 = {ray['chi2']:.3g} on "
-                 f"{ray['dof']} dof, consistent: {ray['consistent']}")
+                 f"{ray['alpha_beta_correlation']:.2f}\nRayleigh test (joint): "
+                 f"{ray['test']['sentence']}")
     return text
 
 
