@@ -233,20 +233,27 @@ def read_csv(path: str | Path, *, sample_rate: float | None = None,
     tk, sk = _choose(source, table.header, table.data, time_column, strain_column, hint)
     scale, unit_note = _strain_scale(source, table.header, sk, units)
     samples = table.data[:, sk] * scale
-    if tk is None:
-        rate, t0 = sample_rate, 0.0
-        if sample_rate is None:  # no time column, no --fs: _choose found a preamble rate
-            rate, rate_note = _preamble_rate(source, found)
-            notes.append(rate_note)
-    else:
-        t = table.data[:, tk] * _time_scale(source, table.header, tk)
-        rate, t0 = sample_rate_from_time(source, t), float(t[0])
-        if sample_rate is not None and abs(sample_rate / rate - 1.0) > 1e-3:
-            raise fail(source, f"--fs {sample_rate} Hz disagrees with the time column "
-                               f"({rate:.6g} Hz)")
+    rate, t0, rate_note = _timing(source, table, tk, sample_rate, found)
     check_samples(source, samples, rate)
     return RawRecord(source=source, samples=samples, sample_rate=rate, start_time=t0,
-                     notes=(*notes, *([unit_note] if unit_note else [])))
+                     notes=tuple(n for n in (*notes, rate_note, unit_note) if n))
+
+
+def _timing(source: str, table: Table, tk: int | None, sample_rate: float | None,
+            found: list[tuple[float, str]]) -> tuple[float, float, str]:
+    """(sample rate [Hz], start time [s], note): from time column ``tk`` (checked against
+    ``sample_rate``), else ``sample_rate``, else the preamble's (noted)."""
+    if tk is None:
+        if sample_rate is not None:
+            return sample_rate, 0.0, ""
+        rate, note = _preamble_rate(source, found)  # _choose found no time column and a rate
+        return rate, 0.0, note
+    t = table.data[:, tk] * _time_scale(source, table.header, tk)
+    rate = sample_rate_from_time(source, t)
+    if sample_rate is not None and abs(sample_rate / rate - 1.0) > 1e-3:
+        raise fail(source, f"--fs {sample_rate} Hz disagrees with the time column "
+                           f"({rate:.6g} Hz)")
+    return rate, float(t[0]), ""
 
 
 def _says_strain(ch) -> bool:

@@ -63,6 +63,10 @@ def test_units_that_contradict_the_header_are_refused(tmp_path):
     np.testing.assert_allclose(read_csv(path, units="mm/m").samples, Y, rtol=UNIT_REL)
     with pytest.raises(ValueError, match=r"mm\.csv: --units um/m disagrees with the unit 'mm/m'"):
         read_csv(path, units="um/m")
+    volts = _write(tmp_path, "v.csv", "time [s],bridge [V]\n" + body)  # already scaled to mm/m
+    raw = read_csv(volts, units="mm/m")
+    np.testing.assert_allclose(raw.samples, Y, rtol=UNIT_REL)
+    assert "column 'bridge [V]': unit 'V' is no strain unit; --units mm/m used" in raw.notes
     with pytest.raises(ValueError, match=r"mm\.csv: units \(--units\) must be a strain unit: "
                                          r"m/m .*um/m.*; got 'volt'"):
         read_csv(path, units="volt")
