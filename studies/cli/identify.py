@@ -35,6 +35,15 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
                    help="CSV time column, by header name or 1-based index")
     p.add_argument("--strain-column", metavar="NAME|K",
                    help="CSV strain column, by header name or 1-based index")
+    p.add_argument("--units", metavar="UNIT",
+                   help="CSV strain unit where the header gives none (or there is no header): "
+                        "um/m, mm/m, m/m, ue, ...")
+    p.add_argument("--encoding", metavar="NAME",
+                   help="CSV text encoding, e.g. cp1252 (default: detected: UTF-8/16 by "
+                        "byte-order mark, UTF-8, else cp1252)")
+    p.add_argument("--skip-rows", type=int, metavar="N",
+                   help="CSV lines before the header (default: found: the first line followed "
+                        "by numeric rows of its width)")
     p.add_argument("--fmin", type=float, default=500.0, metavar="HZ",
                    help="lowest mode frequency searched (500)")
     p.add_argument("--fmax", type=float, metavar="HZ",
@@ -67,6 +76,9 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
 
 def _options(args: argparse.Namespace):
     from chisel.damping.identify import IdentifyOptions
+    from chisel.damping.readers import check_csv_options
+
+    check_csv_options(units=args.units, encoding=args.encoding, skip_rows=args.skip_rows)
 
     if args.fs is not None and not args.fs > 0:
         raise ValueError(f"--fs must be > 0 Hz, got {args.fs}")
@@ -88,7 +100,8 @@ def _one(file: Path, args: argparse.Namespace, options, params: ChiselParams, se
 
     log.info("identifying %s", file)
     record = load_record(file, sample_rate=args.fs, group=args.group, channel=args.channel,
-                         time_column=args.time_column, strain_column=args.strain_column)
+                         time_column=args.time_column, strain_column=args.strain_column,
+                         units=args.units, encoding=args.encoding, skip_rows=args.skip_rows)
     for note in record.notes:
         log.info("%s", note)
     result = identify(record, options)
@@ -182,7 +195,8 @@ def identify_text(objects: list[dict], out: dict, failed: list[dict]) -> str:
             text += (f"\nRayleigh (least squares): alpha = {ray['alpha']:.5g} +- "
                      f"{ray['alpha_std']:.2g} 1/s, beta = {ray['beta']:.4g} +- "
                      f"{ray['beta_std']:.2g} s; eq. 1.2: alpha = {ray['eq_1_2']['alpha']:.5g}, "
-                     f"beta = {ray['eq_1_2']['beta']:.4g}; consistent: {ray['consistent']}")
+                     f"beta = {ray['eq_1_2']['beta']:.4g}"
+                     f"\nRayleigh test: {ray['test']['sentence']}")
         if "overlay" in d:
             text += f"\noverlay R^2 = {d['overlay']['r2']:.3f}: {d['overlay']['png']}"
         text += "".join(f"\nnote: {n}" for n in r.get("notes", []))
@@ -212,8 +226,8 @@ def _joint_text(j: dict) -> str:
     if ray:
         text += (f"\nRayleigh (joint): alpha = {ray['alpha']:.5g} +- {ray['alpha_std']:.2g} 1/s,"
                  f" beta = {ray['beta']:.4g} +- {ray['beta_std']:.2g} s, correlation "
-                 f"{ray['alpha_beta_correlation']:.2f}; chi2 = {ray['chi2']:.3g} on "
-                 f"{ray['dof']} dof, consistent: {ray['consistent']}")
+                 f"{ray['alpha_beta_correlation']:.2f}\nRayleigh test (joint): "
+                 f"{ray['test']['sentence']}")
     return text
 
 
