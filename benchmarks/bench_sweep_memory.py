@@ -43,13 +43,13 @@ def measure(order: int, level: int) -> dict:
 
 
 def main() -> None:
-    from chisel.studies.convergence.nested import memory_estimate_gb
+    from chisel.studies.memory import solve_gb
 
     print(f"{'order':>5} {'level':>5} {'DOFs':>8} {'solve s':>8} {'peak GB':>8} "
           f"{'estimate GB':>11} {'est/peak':>8}")
     for order, level in CASES:
         r = measure(order, level)
-        est = memory_estimate_gb(r["dofs"], order)
+        est = solve_gb(r["dofs"], order)
         peak = r["peak_gb"]
         print(f"{order:5d} {level:5d} {r['dofs']:8d} {r['seconds']:8.2f} {peak:8.3f} "
               f"{est:11.3f} {est / peak:8.2f}")

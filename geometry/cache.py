@@ -48,8 +48,9 @@ NON_GEOMETRIC = ("youngs_modulus_pa", "density_kg_m3", "poisson_ratio", "gauge_r
                  "gauge_from_impact_mm")
 _LIBRARIES = {"pytetwild": ("cadquery", "cadquery-ocp", "pytetwild", "numpy"),
               "gmsh": ("cadquery", "cadquery-ocp", "gmsh", "numpy")}
-_SOURCES = ("params.py", "sections.py", "solids.py", "cad.py", "tagging.py", "mesh.py",
-            "gmsh_mesh.py", "tetmesh.py", "singular.py", "graded_mesh.py")
+_SOURCES = ("params.py", "sections.py", "solids.py", "drawing.py", "cad.py", "step.py",
+            "source.py", "tagging.py", "mesh.py", "gmsh_mesh.py", "tetmesh.py", "singular.py",
+            "graded_mesh.py")
 
 
 def default_cache_dir() -> Path:

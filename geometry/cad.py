@@ -248,3 +248,18 @@ def area_check(p: ChiselParams, *, kind: str = DEFAULT_KIND, samples_per_section
     return AreaCheck(kind=kind, volume_m3=shape.Volume() * MM**3,
                      analytic_volume_m3=nominal.volume(), length_m=p.total_length_mm * MM,
                      sections=rows, worst_z_m=float(z[worst]), worst_rel_error=float(rel[worst]))
+
+
+def build_solid(p: ChiselParams, kind: str) -> Any:
+    """The CAD solid ``kind`` of ``p``; a ``ValueError`` naming the parameters if OpenCascade
+    cannot build it (its ``StdFail_NotDone`` and kin name nothing)."""
+    try:
+        return chisel_solid(p, kind)
+    except (ValueError, ImportError):
+        raise
+    except Exception as err:  # OCP's exception types derive from Exception only
+        default = asdict(ChiselParams())
+        changed = {k: v for k, v in asdict(p).items() if v != default[k]}
+        raise ValueError(f"the CAD kernel cannot build the {kind} solid with "
+                         f"{changed or 'the default parameters'} ({type(err).__name__}: "
+                         f"{err})") from None

@@ -21,8 +21,8 @@ mid-edge nodes, one per edge, in the order of :func:`tet_edges` (the sorted vert
 the mesh cache stores it unchanged; :func:`chisel.fem3d.mesh.skfem_mesh` turns it into an
 isoparametric ``MeshTet2``.
 
-Solids (:class:`SolidSource`). The parametric chisel (:func:`parametric_source`) and a solid
-read from STEP (:func:`step_source`) are meshed the same way: the clamp faces are the faces
+Solids: any :class:`~chisel.geometry.source.SolidSource`, parametric or read from STEP, is
+meshed the same way: the clamp faces are the faces
 below the source's ``clamp_length_mm`` (the end face z = 0 of a STEP solid), and the singular
 edges are found on the solid's own B-rep, so nothing about a STEP solid is listed by hand.
 """
@@ -32,20 +32,16 @@ from __future__ import annotations
 import logging
 import math
 import time
-from collections.abc import Callable
 from dataclasses import asdict, dataclass, replace
-from functools import cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from chisel.geometry.params import ChiselParams
-from chisel.geometry.solids import DEFAULT_KIND, check_kind
 from chisel.geometry.tetmesh import TetMesh
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:
-    from chisel.geometry.step import CadSolid
+    from chisel.geometry.source import SolidSource
     from chisel.geometry.tagging import EndPlanes
 
 log = logging.getLogger(__name__)
@@ -253,6 +249,16 @@ def is_quadratic(mesh: TetMesh) -> bool:
     return "quadratic_vertices" in mesh.info
 
 
+def corner_mesh(mesh: TetMesh) -> TetMesh:
+    """The straight-sided mesh of ``mesh``'s tet corners (where vertex fields and pictures
+    live); a linear mesh is returned unchanged."""
+    if not is_quadratic(mesh):
+        return mesh
+    n_vertices = int(mesh.info["quadratic_vertices"])
+    info = {k: v for k, v in mesh.info.items() if k != "quadratic_vertices"}
+    return replace(mesh, points_mm=mesh.points_mm[:n_vertices], info=info)
+
+
 def quadratic_skfem_mesh(mesh: TetMesh, *, scale: float = 1.0) -> Any:
     """The isoparametric skfem ``MeshTet2`` of quadratic ``mesh``, coordinates × ``scale``.
 
@@ -358,56 +364,13 @@ def graded_options(h_mm: float, grading: Grading | None, order: int) -> dict[str
         "graded_format": GRADED_FORMAT}
 
 
-@dataclass(frozen=True, kw_only=True)
-class SolidSource:
-    """A solid the graded path meshes: the parametric chisel or a solid read from STEP.
-
-    Build one with :func:`parametric_source` or :func:`step_source`; the cadquery solid is
-    made (or taken) on first use of :attr:`shape`.
-    """
-
-    params: ChiselParams  #: the chisel's parameters (part of the mesh cache key)
-    kind: str  #: the cache key's solid: a parametric kind, or ``step:<file digest>``
-    ends: EndPlanes  #: clamp and impact planes: the clamp faces and the tags come from them
-    label: str  #: the solid's name in ``info`` and in messages
-    gauge_mm: tuple[float, float, float]  #: the gauge point on the axis [mm]
-    build: Callable[[], Any]  #: makes the cadquery solid, chisel frame [mm]
-
-    @cached_property
-    def shape(self) -> Any:
-        """The cadquery solid, axis z, clamp face at z = 0 [mm]."""
-        return self.build()
-
-
-def parametric_source(p: ChiselParams, kind: str = DEFAULT_KIND) -> SolidSource:
-    """The parametric solid ``kind`` of ``p`` (:func:`chisel.geometry.cad.chisel_solid`)."""
-    from chisel.geometry.cad import chisel_solid
-    from chisel.geometry.mesh import axis_gauge_mm
-
-    check_kind(kind)
-    return SolidSource(params=p, kind=kind, ends=p, label=kind,
-                       gauge_mm=tuple(axis_gauge_mm(p)), build=lambda: chisel_solid(p, kind))
-
-
-def step_source(cad: CadSolid, params: ChiselParams, *, gauge_z_mm: float) -> SolidSource:
-    """The solid of a STEP file as :func:`chisel.geometry.step.read_cad` put it in the chisel
-    frame, cached by the file's digest and frame options, as its pytetwild mesh is; its
-    clamp face is the planar end face at z = 0 (``cad.clamp_length_mm`` = 0)."""
-    return SolidSource(params=params, kind=f"step:{cad.digest}", ends=cad, label=cad.path.name,
-                       gauge_mm=(0.0, 0.0, float(gauge_z_mm)), build=lambda: cad.shape)
-
-
-def build_graded_mesh(p: ChiselParams | SolidSource, *, h_mm: float, kind: str = DEFAULT_KIND,
-                      grading: Grading | None = Grading(), order: int = 2) -> TetMesh:
-    """Mesh a solid with gmsh now: graded, order 1 or 2 (no cache), checked.
-
-    ``p``: a :class:`SolidSource`, or ``ChiselParams`` for the parametric solid ``kind``.
-    """
+def build_graded_mesh(source: SolidSource, *, h_mm: float, grading: Grading | None = Grading(),
+                      order: int = 2) -> TetMesh:
+    """Mesh ``source`` with gmsh now: graded, order 1 or 2 (no cache), checked."""
     from chisel.geometry.gmsh_mesh import gmsh_tets
     from chisel.geometry.mesh import check_mesh, check_request
 
-    source = _source(p, kind)
-    check_request(h_mm=h_mm, kind=DEFAULT_KIND, mesher="gmsh")
+    check_request(h_mm=h_mm, mesher="gmsh")
     shape = source.shape
     start = time.perf_counter()
     points, tets, tags, info = gmsh_tets(shape, source.ends, h_mm=h_mm, grading=grading,
@@ -429,23 +392,17 @@ def build_graded_mesh(p: ChiselParams | SolidSource, *, h_mm: float, kind: str =
     return mesh
 
 
-def graded_mesh(p: ChiselParams | SolidSource, *, h_mm: float, kind: str = DEFAULT_KIND,
-                grading: Grading | None = Grading(), order: int = 2,
-                cache_dir: str | Path | None = None) -> TetMesh:
+def graded_mesh(source: SolidSource, *, h_mm: float, grading: Grading | None = Grading(),
+                order: int = 2, cache_dir: str | Path | None = None) -> TetMesh:
     """:func:`build_graded_mesh`, through the mesh cache (key: the source's parameters and
     kind, :func:`graded_options`), with the source's gauge set."""
     from chisel.geometry.cache import MeshCache, cache_key
 
-    source = _source(p, kind)
     cache = MeshCache(cache_dir)
-    key = cache_key(source.params, kind=source.kind, mesher="gmsh",
+    key = cache_key(source.params, kind=source.mesh_kind, mesher="gmsh",
                     options=graded_options(h_mm, grading, order))
     mesh = cache.load(key)
     if mesh is None:
         mesh = build_graded_mesh(source, h_mm=h_mm, grading=grading, order=order)
         cache.store(key, mesh)
     return replace(mesh, gauge_mm=np.array(source.gauge_mm))
-
-
-def _source(p: ChiselParams | SolidSource, kind: str) -> SolidSource:
-    return p if isinstance(p, SolidSource) else parametric_source(p, kind)

@@ -26,18 +26,18 @@ import tempfile
 import time
 import warnings
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from chisel.geometry.params import MM, ChiselParams
 from chisel.geometry.quality import MeshReport, mesh_report
-from chisel.geometry.sections import gauge_z
-from chisel.geometry.solids import DEFAULT_KIND, check_kind
 from chisel.geometry.tagging import EndPlanes, orient_positive, snap_end_planes, tag_boundary
 from chisel.geometry.tetmesh import TetMesh, boundary_faces, tet_volumes
 from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from chisel.geometry.source import SolidSource
 
 log = logging.getLogger(__name__)
 
@@ -63,9 +63,8 @@ class MeshError(ValueError):
     """A mesher returned a mesh that fails a check (no tets, inverted, volume, tags)."""
 
 
-def check_request(*, h_mm: float, kind: str, mesher: str) -> None:
+def check_request(*, h_mm: float, mesher: str) -> None:
     """Raise ``ValueError`` for a bad mesh request, before any CAD or meshing work."""
-    check_kind(kind)
     if mesher not in MESHERS:
         raise ValueError(f"mesher must be one of {', '.join(MESHERS)}; got {mesher!r}")
     if isinstance(h_mm, bool) or not isinstance(h_mm, int | float) or not np.isfinite(h_mm) \
@@ -84,16 +83,15 @@ def mesher_options(mesher: str, h_mm: float) -> dict[str, Any]:
             "tessellation_angle_rad": TESSELLATION_ANGLE_RAD}
 
 
-def mesh_solid(p: ChiselParams, *, h_mm: float = DEFAULT_H_MM, kind: str = DEFAULT_KIND,
-               mesher: str = "pytetwild", cache_dir: str | Path | None = None) -> TetMesh:
-    """The tagged tet mesh of solid ``kind`` at target size ``h_mm`` [mm], cached.
+def mesh_solid(source: SolidSource, *, h_mm: float = DEFAULT_H_MM, mesher: str = "pytetwild",
+               cache_dir: str | Path | None = None) -> TetMesh:
+    """The tagged tet mesh of ``source`` at target size ``h_mm`` [mm], cached.
 
     Parameters
     ----------
-    p : chisel parameters
+    source : the solid (:mod:`chisel.geometry.source`)
     h_mm : target edge length [mm]
-    kind : one of :data:`chisel.geometry.solids.KINDS`
-    mesher : one of :data:`MESHERS`
+    mesher : one of :data:`MESHERS` (gmsh: parametric solids only)
     cache_dir : cache directory (default: ``$CHISEL_CACHE`` or the user cache dir)
 
     Returns
@@ -103,58 +101,33 @@ def mesh_solid(p: ChiselParams, *, h_mm: float = DEFAULT_H_MM, kind: str = DEFAU
     """
     from chisel.geometry.cache import MeshCache, cache_key
 
-    check_request(h_mm=h_mm, kind=kind, mesher=mesher)
+    check_request(h_mm=h_mm, mesher=mesher)
+    if mesher == "gmsh" and source.is_step:
+        raise ValueError("--cad meshes with --mesher pytetwild at a size h (gmsh sizes curved "
+                         "faces from the parametric shank; the graded gmsh path takes any "
+                         "solid: --rtol)")
     cache = MeshCache(cache_dir)
-    key = cache_key(p, kind=kind, mesher=mesher, options=mesher_options(mesher, h_mm))
+    key = cache_key(source.params, kind=source.mesh_kind, mesher=mesher,
+                    options=mesher_options(mesher, h_mm))
     mesh = cache.load(key)
     if mesh is None:
         with cache.building(key):  # another process building it: wait, then load
             mesh = cache.load(key) if cache.path(key).exists() else None
             if mesh is None:
-                mesh = build_mesh(p, h_mm=h_mm, kind=kind, mesher=mesher)
+                mesh = build_mesh(source, h_mm=h_mm, mesher=mesher)
                 cache.store(key, mesh)
-    return with_gauge(mesh, p)
+    return replace(mesh, gauge_mm=np.array(source.gauge_mm))
 
 
-def axis_gauge_mm(p: ChiselParams) -> NDArray[np.float64]:
-    """The gauge point of chisel ``p`` on its axis, (3,) [mm]."""
-    return np.array([0.0, 0.0, gauge_z(p) / MM])
-
-
-def with_gauge(mesh: TetMesh, p: ChiselParams) -> TetMesh:
-    """``mesh`` with ``gauge_mm`` set to the gauge on the axis of chisel ``p``."""
-    return TetMesh(points_mm=mesh.points_mm, tets=mesh.tets, tags=mesh.tags,
-                   gauge_mm=axis_gauge_mm(p), info=mesh.info)
-
-
-def build_solid(p: ChiselParams, kind: str) -> Any:
-    """The CAD solid ``kind`` of ``p``; a ``ValueError`` naming the parameters if OpenCascade
-    cannot build it (its ``StdFail_NotDone`` and kin name nothing)."""
-    from dataclasses import asdict
-
-    from chisel.geometry.cad import chisel_solid  # an import failure is not the parameters'
-
-    try:
-        return chisel_solid(p, kind)
-    except (ValueError, ImportError):
-        raise
-    except Exception as err:  # OCP's exception types derive from Exception only
-        default = asdict(ChiselParams())
-        changed = {k: v for k, v in asdict(p).items() if v != default[k]}
-        raise ValueError(f"the CAD kernel cannot build the {kind} solid with "
-                         f"{changed or 'the default parameters'} ({type(err).__name__}: "
-                         f"{err})") from None
-
-
-def build_mesh(p: ChiselParams, *, h_mm: float, kind: str, mesher: str) -> TetMesh:
-    """Mesh solid ``kind`` with ``mesher`` now (no cache), checked by :func:`check_mesh`."""
-    check_request(h_mm=h_mm, kind=kind, mesher=mesher)
+def build_mesh(source: SolidSource, *, h_mm: float, mesher: str) -> TetMesh:
+    """Mesh ``source`` with ``mesher`` now (no cache), checked by :func:`check_mesh`."""
+    check_request(h_mm=h_mm, mesher=mesher)
     if mesher == "gmsh":
         from chisel.geometry.gmsh_mesh import gmsh_tets
 
-        return mesh_shape(build_solid(p, kind), p, h_mm=h_mm, label=kind,
-                          tets=lambda shape: gmsh_tets(shape, p, h_mm=h_mm))
-    return mesh_shape(build_solid(p, kind), p, h_mm=h_mm, label=kind)
+        return mesh_shape(source.shape, source.ends, h_mm=h_mm, label=source.label,
+                          tets=lambda shape: gmsh_tets(shape, source.params, h_mm=h_mm))
+    return mesh_shape(source.shape, source.ends, h_mm=h_mm, label=source.label)
 
 
 def mesh_shape(shape: Any, ends: EndPlanes, *, h_mm: float, label: str,
@@ -184,10 +157,11 @@ def _checked_mesh(shape: Any, ends: EndPlanes, *, h_mm: float, label: str, meshe
     else:
         points, cells, tags, info = tets(shape)
     info.update(mesher=mesher, kind=label, h_mm=float(h_mm),
-                seconds=time.perf_counter() - start, options=mesher_options(mesher, h_mm))
+                seconds=time.perf_counter() - start, options=mesher_options(mesher, h_mm),
+                cad_volume_mm3=shape.Volume())
     mesh = TetMesh(points_mm=points, tets=cells, tags=tags, gauge_mm=np.full(3, np.nan),
                    info=info)
-    check_mesh(mesh, cad_volume_mm3=shape.Volume())
+    check_mesh(mesh, cad_volume_mm3=info["cad_volume_mm3"])
     log.info("%s: %d nodes, %d tets in %.1f s", mesher, mesh.n_points, mesh.n_tets,
              info["seconds"])
     return mesh
@@ -267,8 +241,6 @@ def check_mesh(mesh: TetMesh, *, cad_volume_mm3: float,
 NODE_DENSITY = ((2.5, 2.32), (3.0, 2.54), (4.0, 3.05), (6.0, 5.39))
 EDGES_PER_NODE = 5.9  #: edges / vertices of those meshes (5.1 at 6 mm to 5.9 at 2.5 mm)
 TETS_PER_NODE = 4.5  #: tets / vertices of those meshes (3.4 at 6 mm to 4.4 at 2.5 mm)
-MESHING_BASE_GB = 0.6  #: peak RSS of meshing the chisel at 6 mm (0.59 GB measured)
-MESHING_GB_PER_NODE = 2e-5  #: growth of that peak per vertex (0.08 GB from 886 to 5280)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -285,22 +257,15 @@ class MeshEstimate:
         """Vector P1 (3 per vertex) or P2 (3 per vertex and per edge) DOFs."""
         return 3 * (self.nodes + self.edges) if order == 2 else 3 * self.nodes
 
-    @property
-    def meshing_gb(self) -> float:
-        """Estimated peak memory of making the mesh [GB]."""
-        return MESHING_BASE_GB + MESHING_GB_PER_NODE * self.nodes
 
-
-def estimate_mesh(p: ChiselParams, *, h_mm: float, kind: str = DEFAULT_KIND) -> MeshEstimate:
-    """Vertices, edges and tets of the mesh of ``kind`` at ``h_mm``, without meshing.
+def estimate_mesh(source: SolidSource, *, h_mm: float) -> MeshEstimate:
+    """Vertices, edges and tets of the pytetwild mesh of ``source`` at ``h_mm``, unmeshed.
 
     nodes ≈ k(h) · V / h³, k from :data:`NODE_DENSITY` (linear between the measured sizes,
-    constant outside), V the exact volume of the solid's area law (no CAD).
+    constant outside), V the source's volume (:attr:`SolidSource.volume_mm3`: no CAD work).
     """
-    from chisel.geometry.solids import variant_profile
-
-    check_request(h_mm=h_mm, kind=kind, mesher="pytetwild")
-    volume = variant_profile(p, kind).volume() / MM**3
+    check_request(h_mm=h_mm, mesher="pytetwild")
+    volume = source.volume_mm3
     hs, ks = zip(*NODE_DENSITY, strict=True)
     nodes = float(np.interp(h_mm, hs, ks)) * volume / h_mm**3
     return MeshEstimate(h_mm=float(h_mm), volume_mm3=volume, nodes=int(nodes),

@@ -165,15 +165,6 @@ def check_range(name: str, value: Any, meta: Any) -> None:
         )
 
 
-def check_cad_only(p: ChiselParams, *, cad: bool) -> None:
-    """Refuse the ``--cad``-only parameters on the parametric chisel (they would be ignored)."""
-    if p.gauge_from_impact_mm and not cad:
-        raise ValueError(
-            f"gauge_from_impact_mm applies to a --cad FILE.step chisel only, got "
-            f"{p.gauge_from_impact_mm:g} mm without --cad; the parametric chisel's gauge is "
-            "gauge_ram_fraction (in [0, 1] along the ram)")
-
-
 def check_param(name: str, value: Any) -> None:
     """Check ``value`` against the range of ChiselParams field ``name`` (one definition for
     every model that takes the same quantity, e.g. the 3D material's Poisson ratio)."""

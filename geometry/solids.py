@@ -39,6 +39,7 @@ from numpy.typing import NDArray
 KINDS = ("drawing", "nominal", "stepped_cylinder", "uniform_cylinder")  #: solid variants
 DEFAULT_KIND = "drawing"  #: the solid every command builds unless told otherwise
 EXACT_KINDS = KINDS[1:]  #: variants whose A(z) is :func:`variant_profile` exactly
+CHISEL_KINDS = KINDS[:2]  #: the chisel's own solids: four sections, the gauge on the ram
 TIP_AREA_REL = 5e-4  #: largest relative deviation of the lofted tip area from its linear law
 _MAX_STATIONS = 200  #: bisection guard: a tip needing more stations is a bug, not a geometry
 

@@ -1,34 +1,37 @@
-r"""The paper's area assumptions measured on the drawing-faithful chisel.
+r"""The paper's area assumptions measured on a parametric chisel's solid: the one area table.
 
-Every rod here is the converged one (about 1 mm elements, :func:`chisel.fem1d.converged_rod`),
-so its discretisation drops out. The reference is the rod with the paper's *nominal* areas of
-this chisel (20 % off the upper shank, the sharp hexagon from across flats, the tip linear from
-the ram to edge width × thickness); each assumption is then replaced, section by section, by
-the areas sliced on the B-rep of the drawing-faithful solid
-(:func:`chisel.geometry.slicing.sliced_profile`), and finally all of them together:
+Every rod here is converged (about 1 mm elements), so its discretisation drops out. The
+reference is the rod with the paper's *nominal* areas of the chisel
+(:func:`chisel.fem1d.rods.nominal_rod`: 20 % off the upper shank, the sharp hexagon from across
+flats, the tip linear from the ram to edge width × thickness); each section's assumption is
+then replaced by the areas sliced on the solid's B-rep (:attr:`SolidSource.sliced`), one
+section at a time, and finally all of them together, which is the sliced rod of the comparison
+(:func:`chisel.fem1d.rods.source_sliced_rod`):
 
 * δ_i = f_i/f_nominal − 1 per mode; share of the 1D–3D gap (f_i − f_nom)/(f_3D − f_nom);
 * interaction = δ_all − Σ_i δ_i (the assumptions do not act alone: replacing one changes the
   mode shapes the others act on); it is stated with the bound
   :data:`INTERACTION_SHARE` · Σ_i |δ_i|;
-* remainder = f_3D/f_all − 1: what the areas do not explain, set beside the 3D effects the
-  error-budget solids isolate (uniform cylinder: lateral inertia and clamp; stepped cylinder:
-  the flow of stress round the steps);
+* remainder = f_3D/f_all − 1: what the areas do not explain (the 3D effects, which the
+  error-budget solids isolate: :mod:`chisel.studies.budget`);
 * the grooved shank's real mean area reduction against the assumed one, the real tip area law
   against the linear one, and the mass of the rods against the CAD mass.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
 from chisel.fem1d import converged_rod, rod_modes
+from chisel.fem1d.rods import nominal_rod, source_sliced_rod
 from chisel.fem1d.sliced import rod_mass_kg
-from chisel.geometry import ChiselParams, chisel_sections
+from chisel.geometry import AreaProfile, ChiselParams, chisel_sections
+from chisel.geometry.sections import nominal_profile
 from chisel.geometry.slicing import SlicedProfile
-from chisel.studies.compare import hybrid_profile
+from chisel.geometry.source import SolidSource
 
 #: Assumption of each nominal section, as the paper applies it to a drawing.
 ASSUMPTIONS = {"upper_shank": "channels remove 20 % of the shank",
@@ -39,6 +42,7 @@ ASSUMPTIONS = {"upper_shank": "channels remove 20 % of the shank",
 #: is second order in the area changes; on the default drawing it measured 0.4-1.2 %).
 INTERACTION_SHARE = 0.05
 TIP_FRACTIONS = (0.0, 0.25, 0.5, 0.75, 1.0)  #: tip heights (fraction of its length) reported
+_INSET = 1e-9  #: section ends are sampled this far inside [m] (areas jump at the ends)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -85,7 +89,6 @@ class AreaMeasurement:
     interaction_rel: tuple[float, ...]  #: δ_all − Σ δ_i
     interaction_bound_rel: tuple[float, ...]  #: INTERACTION_SHARE · Σ_i |δ_i|
     remainder_rel: tuple[float, ...] | None  #: f_3D / f_all − 1 (3D effects)
-    three_d_effects: dict[str, tuple[float, ...]]  #: error-budget solids: 3D/1D − 1 increments
     shank: ShankAreas
     tip: TipLaw
     mass_kg: dict[str, float]  #: ``cad``, ``rod_sliced``, ``rod_nominal``
@@ -93,6 +96,28 @@ class AreaMeasurement:
     def to_dict(self) -> dict[str, Any]:
         """Plain fields for JSON."""
         return asdict(self)
+
+
+def hybrid_profile(p: ChiselParams, measured: AreaProfile, sections: Sequence[str]) -> AreaProfile:
+    """Nominal A(z), with the ``sections`` named taken from ``measured`` instead.
+
+    Both laws are linear between their own nodes, so sampling each section at its ends
+    (inset by :data:`_INSET` at inner ends, to stay on its side of a jump; the hybrid
+    extrapolates back to the jump) and at the source's nodes inside it reproduces them.
+    """
+    nominal = nominal_profile(p)
+    parts = sorted(chisel_sections(p), key=lambda s: s.z_bottom)
+    z, area = [], []
+    for s in parts:
+        source = measured if s.name in sections else nominal
+        inner = source.z[(source.z > s.z_bottom) & (source.z < s.z_top)]
+        ends = np.array([s.z_bottom + _INSET * (s is not parts[0]),
+                         s.z_top - _INSET * (s is not parts[-1])])
+        zs = np.unique(np.concatenate([ends, inner]))
+        z.append(zs)
+        area.append(source.area(zs))
+    return AreaProfile.from_samples(np.concatenate(z), np.concatenate(area),
+                                    breaks=[s.z_bottom for s in parts[1:]])
 
 
 def _effect(section: str, assumption: str, f: np.ndarray, base: np.ndarray,
@@ -130,19 +155,18 @@ def tip_law(p: ChiselParams, sliced: SlicedProfile) -> TipLaw:
                   mean_real_m2=sliced.profile.mean_area(0.0, tip.length))
 
 
-def measure_area_assumptions(p: ChiselParams, sliced: SlicedProfile, *, n_modes: int = 4,
-                             f3d_hz: np.ndarray | None = None,
-                             three_d_effects: dict[str, tuple[float, ...]] | None = None
-                             ) -> AreaMeasurement:
-    """Measure each area assumption of the paper on ``sliced`` (the drawing solid's A(z))."""
+def measure_area_assumptions(source: SolidSource, *, n_modes: int = 4,
+                             f3d_hz: np.ndarray | None = None) -> AreaMeasurement:
+    """Measure each area assumption of the paper on ``source``'s sliced A(z)."""
+    p, sliced = source.params, source.sliced
     f3d = None if f3d_hz is None else np.asarray(f3d_hz, float)[:n_modes]
-    base_rod = converged_rod(p)
+    base_rod = nominal_rod(p, source.kind)
     base = rod_modes(base_rod, n_modes).frequencies_hz
     effects = []
     for name, assumption in ASSUMPTIONS.items():
         f = rod_modes(converged_rod(p, profile=hybrid_profile(p, sliced.profile, [name])), n_modes)
         effects.append(_effect(name, assumption, f.frequencies_hz, base, f3d))
-    all_rod = converged_rod(p, profile=hybrid_profile(p, sliced.profile, list(ASSUMPTIONS)))
+    all_rod = source_sliced_rod(source)
     f_all = rod_modes(all_rod, n_modes).frequencies_hz
     together = _effect("all", "every section's area sliced on the solid", f_all, base, f3d)
     deltas = [np.array(e.rel_change) for e in effects]
@@ -154,7 +178,6 @@ def measure_area_assumptions(p: ChiselParams, sliced: SlicedProfile, *, n_modes:
         interaction_rel=tuple(interaction.tolist()),
         interaction_bound_rel=tuple((INTERACTION_SHARE * sum(np.abs(d) for d in deltas)).tolist()),
         remainder_rel=None if f3d is None else tuple((f3d / f_all - 1.0).tolist()),
-        three_d_effects=dict(three_d_effects or {}),
         shank=shank_areas(p, sliced), tip=tip_law(p, sliced),
         mass_kg={"cad": p.density_kg_m3 * sliced.volume_m3,
                  "rod_sliced": rod_mass_kg(all_rod), "rod_nominal": rod_mass_kg(base_rod)})

@@ -1,7 +1,9 @@
 r"""The error budget: the 3D model against the exact rod on solids of growing complexity.
 
 For the uniform cylinder, the stepped cylinder and the chisel, each of the first n axial modes
-is solved with the converged rod of the solid's exact A(z) and with the 3D model, and
+is solved with the converged rod of the solid's exact A(z) (the cylinders' nominal laws are
+exact; the chisel's is its sliced one) and with the 3D model, through the chisel's own 3D path
+(certified graded levels at the budget's request, or one graded level), and
 
 .. math::
 
@@ -17,35 +19,30 @@ from __future__ import annotations
 
 import logging
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
-from chisel.fem1d import (
-    FINE_ELEMENT_LENGTH,
-    Rod,
-    elements_for,
-    rayleigh_love_hz,
-    rod_from_profile,
-    rod_modes,
-)
-from chisel.fem3d.axial import find_axial_modes
-from chisel.fem3d.forms import Material
+from chisel.fem1d import rayleigh_love_hz, rod_modes
+from chisel.fem1d.rods import nominal_rod, source_sliced_rod
 from chisel.geometry import MM, ChiselParams, si
+from chisel.geometry.source import SolidSource, parametric_source
+from chisel.studies.convergence.certified import CertifyOptions
 from numpy.typing import NDArray
 
 log = logging.getLogger(__name__)
 
-SOLIDS = ("uniform_cylinder", "stepped_cylinder", "drawing")  #: simplest first
+CYLINDERS = ("uniform_cylinder", "stepped_cylinder")  #: the simpler solids, simplest first
 
 
 @dataclass(frozen=True, kw_only=True)
 class BudgetRow:
     """One solid of the budget: converged 1D and 3D frequencies of its first n axial modes."""
 
-    solid: str  #: one of :data:`SOLIDS`
+    solid: str  #: a cylinder kind, or the chisel's label
     f1d_hz: NDArray[np.float64]  #: converged rod of the exact A(z) [Hz], (n,)
     f3d_hz: NDArray[np.float64]  #: 3D axial frequencies [Hz], (n,)
+    f3d_error_hz: NDArray[np.float64] | None  #: their certified error bounds [Hz] (None: none)
     increment: NDArray[np.float64]  #: rel_diff less the simpler solid's [-], (n,)
     rayleigh_love_rel: NDArray[np.float64] | None = None  #: f_RL/f − 1, uniform cylinder [-]
 
@@ -55,27 +52,13 @@ class BudgetRow:
         return self.f3d_hz / self.f1d_hz - 1
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON form (``rayleigh_love_rel`` only for the uniform cylinder)."""
-        out = {"solid": self.solid, "f1d_hz": self.f1d_hz.tolist(),
-               "f3d_hz": self.f3d_hz.tolist(), "rel_diff": self.rel_diff.tolist(),
-               "increment": self.increment.tolist()}
-        if self.rayleigh_love_rel is not None:
-            out["rayleigh_love_rel"] = self.rayleigh_love_rel.tolist()
-        return out
-
-
-def variant_rod(p: ChiselParams, kind: str, *,
-                element_length: float = FINE_ELEMENT_LENGTH) -> Rod:
-    """The converged rod of a solid variant (its exact A(z), at least 4 elements a section)."""
-    from chisel.geometry.solids import variant_profile, variant_sections
-
-    sections = variant_sections(p, kind)
-    bounds = [sections[0].z_top] + [s.z_bottom for s in sections]
-    counts = elements_for([s.length for s in sections], element_length, minimum=4)
-    s = si(p)
-    return rod_from_profile(variant_profile(p, kind), section_bounds=bounds,
-                            elements_per_section=counts, gauge=None,
-                            youngs_modulus=s.youngs_modulus, density=s.density)
+        """JSON form."""
+        return {"solid": self.solid, "f1d_hz": self.f1d_hz.tolist(),
+                "f3d_hz": self.f3d_hz.tolist(),
+                "f3d_error_hz": None if self.f3d_error_hz is None else self.f3d_error_hz.tolist(),
+                "rel_diff": self.rel_diff.tolist(), "increment": self.increment.tolist(),
+                "rayleigh_love_rel": None if self.rayleigh_love_rel is None
+                else self.rayleigh_love_rel.tolist()}
 
 
 def rayleigh_love_rel(p: ChiselParams, n: int) -> NDArray[np.float64]:
@@ -86,29 +69,45 @@ def rayleigh_love_rel(p: ChiselParams, n: int) -> NDArray[np.float64]:
                                       poisson_ratio=p.poisson_ratio) - 1 for ki in k])
 
 
-def error_budget(p: ChiselParams, f3d_hz: NDArray[np.float64], *, h_mm: float, order: int = 2,
+def _cylinder_3d(source: SolidSource, n: int, estimates: NDArray[np.float64], *,
+                 certify: CertifyOptions | None, h_mm: float | None,
+                 cache_dir: Any) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
+    """(3D axial frequencies [Hz], their error bounds or None) of a budget solid."""
+    from chisel.studies.convergence.certified import certify_axial, single_level
+
+    log.info("error budget: 3D %s", source.label)
+    if certify is None:
+        found = single_level(source, h_mm=h_mm, n_axial=n, estimates_hz=estimates,
+                             cache_dir=cache_dir)
+        return found.axial.axial_frequencies_hz, None
+    run = certify_axial(source, options=replace(certify, n_axial=n), cache_dir=cache_dir,
+                        estimates_hz=estimates)
+    return run.frequencies.frequencies_hz, run.frequencies.errors_hz
+
+
+def error_budget(source: SolidSource, f3d_hz: NDArray[np.float64], *,
+                 f3d_error_hz: NDArray[np.float64] | None = None,
+                 certify: CertifyOptions | None, h_mm: float | None = None,
                  cache_dir: Any = None) -> tuple[BudgetRow, ...]:
-    """3D against the exact rod on the uniform cylinder, the stepped cylinder and the chisel.
+    """3D against the exact rod on the uniform cylinder, the stepped cylinder and ``source``.
 
-    ``f3d_hz`` are the chisel's 3D axial frequencies (already solved); the two simpler solids
-    are meshed at ``h_mm`` and solved with P``order``.
+    ``f3d_hz`` (and ``f3d_error_hz``) are the chisel's 3D axial values, already solved; the
+    two cylinders are certified with ``certify`` or, if it is None, solved on one graded level
+    of ``h_mm``.
     """
-    from chisel.geometry.mesh import mesh_solid
-
-    n = len(f3d_hz)
-    material = Material.from_params(p)
+    p, n = source.params, len(f3d_hz)
     rows, previous = [], np.zeros(n)
-    for kind in SOLIDS:
-        f1 = rod_modes(variant_rod(p, kind), n).frequencies_hz
-        if kind == "drawing":
-            f3 = np.asarray(f3d_hz, float)
+    for kind in (*CYLINDERS, source.kind):
+        if kind == source.kind:
+            f1 = rod_modes(source_sliced_rod(source), n).frequencies_hz
+            f3, e3 = np.asarray(f3d_hz, float), f3d_error_hz
         else:
-            log.info("error budget: 3D %s", kind)
-            f3 = find_axial_modes(mesh_solid(p, h_mm=h_mm, kind=kind, cache_dir=cache_dir),
-                                  material, n_axial=n, order=order,
-                                  estimates_hz=f1).axial_frequencies_hz
+            f1 = rod_modes(nominal_rod(p, kind), n).frequencies_hz
+            f3, e3 = _cylinder_3d(parametric_source(p, kind), n, f1, certify=certify,
+                                  h_mm=h_mm, cache_dir=cache_dir)
         rel = f3 / f1 - 1
-        rows.append(BudgetRow(solid=kind, f1d_hz=f1, f3d_hz=f3, increment=rel - previous,
+        rows.append(BudgetRow(solid=kind, f1d_hz=f1, f3d_hz=f3, f3d_error_hz=e3,
+                              increment=rel - previous,
                               rayleigh_love_rel=rayleigh_love_rel(p, n)
                               if kind == "uniform_cylinder" else None))
         previous = rel

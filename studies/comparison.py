@@ -1,21 +1,50 @@
-"""The result types of the 1D-vs-3D comparison (:mod:`chisel.studies.compare`).
+"""The result types of the 1D-vs-3D comparison (:func:`chisel.studies.compare.compare`).
 
-Frozen, keyword-only, numbers only (no meshes or solver objects), so a study step can keep
-them; each has one ``to_dict`` (the JSON of ``chisel compare --json`` and ``results.json``).
-Relative differences are ratios less one, f_a/f_b − 1 [-]; mode numbers are 1-based.
+Frozen, keyword-only, numbers and names only (no meshes or solver objects), so a study step can
+keep them; each has one ``to_dict`` (the JSON of ``chisel compare --json`` and of
+``results.json``). The schema is the same for every source: what a source cannot give is
+``None`` (``null``) and the reason is the source's ``limits``, in one place. Relative
+differences are ratios less one, f_a/f_b − 1 [-]; mode numbers are 1-based.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from enum import StrEnum
 from typing import Any
 
 import numpy as np
 from chisel.damping import RayleighCoefficients, damped_modes
+from chisel.geometry.slicing import SlicedProfile
+from chisel.geometry.source import SourceDescription
+from chisel.studies.areas import AreaMeasurement
 from chisel.studies.budget import BudgetRow
-from chisel.studies.damping_law import DampingLaw, paper_law
+from chisel.studies.convergence.certified import CertifiedFrequencies
+from chisel.studies.damping_law import DampingLaw
 from numpy.typing import NDArray
+
+
+class RodName(StrEnum):
+    """The 1D rods set beside the 3D solid."""
+
+    PAPER = "paper"  #: the paper's 15-element rod, nominal areas
+    NOMINAL = "nominal"  #: converged rod (elements <= 1 mm), nominal areas
+    SLICED = "sliced"  #: converged rod, areas sliced on the solid's B-rep
+
+
+@dataclass(frozen=True, kw_only=True)
+class RodSummary:
+    """One rod: its discretisation, mass and first axial frequencies."""
+
+    elements: int  #: elements
+    mass_kg: float  #: ρ Σ Ā_e l_e [kg]
+    frequencies_hz: NDArray[np.float64]  #: first n axial frequencies [Hz], (n,)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON form."""
+        return {"elements": self.elements, "mass_kg": self.mass_kg,
+                "frequencies_hz": self.frequencies_hz.tolist()}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -32,80 +61,45 @@ class Neighbour:
 
 
 @dataclass(frozen=True, kw_only=True)
-class AxialPair:
-    """One axial mode: the paper's rod, the converged rod and the 3D solid."""
+class AxialRow:
+    """One axial mode: each rod beside the 3D solid."""
 
     mode: int  #: axial mode number
-    f1d_hz: float  #: paper's 15-element rod [Hz]
-    f1d_fine_hz: float  #: converged rod, nominal areas [Hz]
-    f3d_hz: float  #: 3D (group) frequency [Hz]
-    mac: float  #: MAC of the rod shape and the 3D averaged u_z [-]
+    f3d_hz: float  #: 3D (group) frequency [Hz]: the certified value, else one level's
+    f3d_error_hz: float | None  #: its certified error bound ε [Hz] (None: not certified)
+    rods_hz: dict[RodName, float | None]  #: each rod's frequency [Hz] (None: not defined)
+    mac: float  #: MAC of the sliced rod's shape and the 3D averaged u_z [-]
     mode_index_3d: int  #: 3D mode representing it
     modes_3d: tuple[int, ...]  #: 3D modes sharing it (usually one)
     axial_energy_fraction: float  #: e_z summed over ``modes_3d`` [-]
     neighbours_3d: tuple[Neighbour | None, Neighbour | None]  #: 3D mode below / above
 
-    @property
-    def rel_diff(self) -> float:
-        """f3D / f1D(paper's rod) − 1 [-]."""
-        return self.f3d_hz / self.f1d_hz - 1
+    def gap(self, rod: RodName) -> float | None:
+        """f_3D / f_rod − 1 [-] (None where the rod is not defined)."""
+        f = self.rods_hz[rod]
+        return None if f is None else self.f3d_hz / f - 1.0
 
-    @property
-    def rel_diff_fine(self) -> float:
-        """f3D / f1D(converged rod) − 1 [-]."""
-        return self.f3d_hz / self.f1d_fine_hz - 1
+    def gap_error(self, rod: RodName) -> float | None:
+        """ε / f_rod [-], the bound on the gap's error (None: no error bar or no rod)."""
+        f = self.rods_hz[rod]
+        return None if f is None or self.f3d_error_hz is None else self.f3d_error_hz / f
+
+    def sign_resolved(self, rod: RodName) -> bool | None:
+        """Whether the whole interval gap ± gap_error lies on one side of zero."""
+        gap, error = self.gap(rod), self.gap_error(rod)
+        return None if gap is None or error is None else abs(gap) > error
 
     def to_dict(self) -> dict[str, Any]:
         """JSON form (one row of ``axial``)."""
-        return {"mode": self.mode, "f1d_hz": self.f1d_hz, "f3d_hz": self.f3d_hz,
-                "rel_diff": self.rel_diff, "f1d_fine_hz": self.f1d_fine_hz,
-                "rel_diff_fine": self.rel_diff_fine, "mac": self.mac,
-                "mode_index_3d": self.mode_index_3d, "modes_3d": list(self.modes_3d),
+        rods = {str(r): {"f_hz": self.rods_hz[r], "gap": self.gap(r),
+                         "gap_error": self.gap_error(r), "sign_resolved": self.sign_resolved(r)}
+                for r in RodName}
+        return {"mode": self.mode, "f3d_hz": self.f3d_hz, "f3d_error_hz": self.f3d_error_hz,
+                "rods": rods, "mac": self.mac, "mode_index_3d": self.mode_index_3d,
+                "modes_3d": list(self.modes_3d),
                 "axial_energy_fraction": self.axial_energy_fraction,
                 "neighbours_3d": [None if n is None else n.to_dict()
                                   for n in self.neighbours_3d]}
-
-
-@dataclass(frozen=True, kw_only=True)
-class AreaCase:
-    """The converged rod with some sections' areas sliced on the CAD solid."""
-
-    measured_sections: str  #: a section name, or "all"
-    paper_assumption: str  #: what the paper assumed there
-    f1d_hz: NDArray[np.float64]  #: its frequencies [Hz], (n,)
-
-
-@dataclass(frozen=True, kw_only=True)
-class AreaAssumptions:
-    """How much of the converged-rod-vs-3D gap each of the paper's area assumptions explains."""
-
-    f1d_nominal_fine_hz: NDArray[np.float64]  #: converged rod, nominal areas [Hz], (n,)
-    f3d_hz: NDArray[np.float64]  #: 3D axial frequencies [Hz], (n,)
-    cases: tuple[AreaCase, ...]  #: one per assumption, then "all"
-
-    @property
-    def gap_rel(self) -> NDArray[np.float64]:
-        """(f3D − f1D,nominal) / f1D,nominal [-], (n,)."""
-        return (self.f3d_hz - self.f1d_nominal_fine_hz) / self.f1d_nominal_fine_hz
-
-    def rel_diff_vs_nominal(self, case: AreaCase) -> NDArray[np.float64]:
-        """f1D,case / f1D,nominal − 1 [-], (n,)."""
-        return case.f1d_hz / self.f1d_nominal_fine_hz - 1
-
-    def share_of_gap(self, case: AreaCase) -> NDArray[np.float64]:
-        """(f1D,case − f1D,nominal) / (f3D − f1D,nominal) [-], (n,)."""
-        base = self.f1d_nominal_fine_hz
-        return (case.f1d_hz - base) / (self.f3d_hz - base)
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON form."""
-        cases = [{"measured_sections": c.measured_sections,
-                  "paper_assumption": c.paper_assumption, "f1d_hz": c.f1d_hz.tolist(),
-                  "rel_diff_vs_nominal": self.rel_diff_vs_nominal(c).tolist(),
-                  "share_of_gap": self.share_of_gap(c).tolist()} for c in self.cases]
-        return {"f1d_nominal_fine_hz": self.f1d_nominal_fine_hz.tolist(),
-                "f3d_hz": self.f3d_hz.tolist(), "gap_rel": self.gap_rel.tolist(),
-                "cases": cases}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -113,7 +107,7 @@ class DampingRow:
     """One axial mode under the Rayleigh law: ξ = α/2ω + βω/2, f* = f√(1 − ξ²)."""
 
     mode: int  #: axial mode number
-    f1d_hz: float  #: paper's rod [Hz]
+    f1d_hz: float  #: the sliced rod [Hz]
     xi_1d: float  #: its damping ratio [-]
     damped_f1d_hz: float  #: its damped frequency [Hz]
     f3d_hz: float  #: 3D [Hz]
@@ -133,13 +127,14 @@ class DampingRow:
 class ModalDamping:
     """The Rayleigh law applied to the 1D and 3D axial modes."""
 
-    coefficients: RayleighCoefficients  #: α [1/s], β [s]
+    law: DampingLaw  #: α [1/s], β [s], and where they come from
     rows: tuple[DampingRow, ...]  #: one per axial mode
 
     @classmethod
-    def of(cls, coefficients: RayleighCoefficients, *, f1d_hz: NDArray[np.float64],
-           omega3d: NDArray[np.float64], xi_3d_projected: NDArray[np.float64]) -> ModalDamping:
+    def of(cls, law: DampingLaw, *, f1d_hz: NDArray[np.float64], omega3d: NDArray[np.float64],
+           xi_3d_projected: NDArray[np.float64]) -> ModalDamping:
         """The law at the rod's ``f1d_hz`` [Hz] and the 3D ``omega3d`` [rad/s], (n,) each."""
+        coefficients: RayleighCoefficients = law.coefficients
         d1 = damped_modes(coefficients, 2 * math.pi * f1d_hz)
         d3 = damped_modes(coefficients, omega3d)
         rows = tuple(DampingRow(
@@ -148,7 +143,11 @@ class ModalDamping:
             f3d_hz=float(omega3d[i] / (2 * math.pi)), xi_3d=float(d3.damping_ratios[i]),
             xi_3d_projected=float(xi_3d_projected[i]),
             damped_f3d_hz=float(d3.damped_frequencies_hz[i])) for i in range(len(omega3d)))
-        return cls(coefficients=coefficients, rows=rows)
+        return cls(law=law, rows=rows)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON form."""
+        return {"law": self.law.to_dict(), "rows": [r.to_dict() for r in self.rows]}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -160,50 +159,82 @@ class MeshInfo:
     order: int  #: element order (1, 2)
     dofs: int  #: free DOFs
     h_mm: float | None  #: target mesh size [mm] (None: a given mesh)
-    digest: str | None = None  #: :func:`chisel.geometry.refine.mesh_digest`, when kept
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON form (``digest`` only when set)."""
-        out = {"nodes": self.nodes, "tets": self.tets, "order": self.order, "dofs": self.dofs,
-               "h_mm": self.h_mm}
-        return out if self.digest is None else {**out, "digest": self.digest}
+        """JSON form."""
+        return {"nodes": self.nodes, "tets": self.tets, "order": self.order, "dofs": self.dofs,
+                "h_mm": self.h_mm}
+
+
+@dataclass(frozen=True, kw_only=True)
+class GapTerm:
+    """One step from the paper's rod to the 3D solid: f_after / f_before − 1 per mode."""
+
+    name: str  #: ``discretisation``, ``areas`` or ``3d``
+    what: str  #: the step in words
+    rel: NDArray[np.float64]  #: f_after / f_before − 1 [-], (n,)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON form."""
+        return {"name": self.name, "what": self.what, "rel": self.rel.tolist()}
 
 
 @dataclass(frozen=True, kw_only=True)
 class Comparison:
-    """The 1D-vs-3D comparison of one chisel (see :mod:`chisel.studies.compare`)."""
+    """The 1D rods of one solid beside its 3D solid (see :mod:`chisel.studies.compare`)."""
 
-    axial: tuple[AxialPair, ...]  #: one per axial mode
-    mac_matrix: NDArray[np.float64]  #: MAC(1D i, 3D axial j), (n, n)
-    area_assumptions: AreaAssumptions  #: the paper's area assumptions on the converged rod
-    damping: ModalDamping  #: the Rayleigh law on both models
-    damping_law: DampingLaw = field(default_factory=paper_law)  #: which law, from where
-    mesh: MeshInfo  #: the 3D discretisation
-    error_budget: tuple[BudgetRow, ...] = ()  #: simpler solids (empty: not run)
+    source: SourceDescription  #: the solid and what it cannot answer
+    profile: SlicedProfile  #: A(z) sliced on the solid and the sections found on it
+    cad_mass_kg: float  #: ρ V of the B-rep [kg]
+    rods: dict[RodName, RodSummary | None]  #: the rods (None: not defined for the source)
+    axial: tuple[AxialRow, ...]  #: one per axial mode
+    mac_matrix: NDArray[np.float64]  #: MAC(sliced rod i, 3D axial j), (n, n)
+    mesh: MeshInfo  #: the 3D discretisation the modes come from (the finest level)
     modes_below_cutoff: int  #: eigenvalues below the cutoff by the inertia count
     cutoff_hz: float  #: frequency below which every mode was found [Hz]
-    #: the area assumptions measured on the drawing solid's B-rep (None: a profile was given)
-    area_measurement: Any = None
-
-    @property
-    def f1d_hz(self) -> NDArray[np.float64]:
-        """Paper's rod [Hz], (n,)."""
-        return np.array([a.f1d_hz for a in self.axial])
+    damping: ModalDamping  #: the Rayleigh law on the sliced rod and the 3D modes
+    certified: CertifiedFrequencies | None  #: the 3D levels and error bars (None: one level)
+    areas: AreaMeasurement | None  #: the paper's area assumptions measured (parametric)
+    error_budget: tuple[BudgetRow, ...] | None  #: the simpler solids (None: not run)
 
     @property
     def f3d_hz(self) -> NDArray[np.float64]:
         """3D axial frequencies [Hz], (n,)."""
         return np.array([a.f3d_hz for a in self.axial])
 
+    def rod_hz(self, rod: RodName) -> NDArray[np.float64] | None:
+        """A rod's axial frequencies [Hz], (n,) (None: not defined for the source)."""
+        summary = self.rods[rod]
+        return None if summary is None else summary.frequencies_hz
+
+    def gap_split(self) -> tuple[GapTerm, ...] | None:
+        """The paper rod's gap to 3D, 1 + g = Π (1 + t), step by step: its discretisation
+        (paper → nominal rod), the area assumptions (nominal → sliced rod), what a rod cannot
+        see (sliced rod → 3D). None without a paper rod."""
+        paper, nominal = self.rod_hz(RodName.PAPER), self.rod_hz(RodName.NOMINAL)
+        if paper is None or nominal is None:
+            return None
+        sliced = self.rod_hz(RodName.SLICED)
+        return (GapTerm(name="discretisation", what="the paper's 15 elements refined to 1 mm",
+                        rel=nominal / paper - 1.0),
+                GapTerm(name="areas", what="the nominal areas replaced by the sliced ones",
+                        rel=sliced / nominal - 1.0),
+                GapTerm(name="3d", what="what a rod cannot see (lateral inertia, the clamp, "
+                        "the stress flow round the steps)", rel=self.f3d_hz / sliced - 1.0))
+
     def to_dict(self) -> dict[str, Any]:
         """The ``chisel compare --json`` object (and ``compare`` of ``results.json``)."""
-        return {"axial": [a.to_dict() for a in self.axial],
-                "mac_matrix": self.mac_matrix.tolist(),
-                "area_assumptions": self.area_assumptions.to_dict(),
-                "damping": [r.to_dict() for r in self.damping.rows],
-                "damping_law": self.damping_law.to_dict(),
-                "error_budget": [b.to_dict() for b in self.error_budget],
-                "mesh": self.mesh.to_dict(),
+        split = self.gap_split()
+        return {"source": self.source.to_dict(), "profile": self.profile.to_dict(),
+                "cad_mass_kg": self.cad_mass_kg,
+                "rods": {str(k): None if v is None else v.to_dict()
+                         for k, v in self.rods.items()},
+                "axial": [a.to_dict() for a in self.axial],
+                "mac_matrix": self.mac_matrix.tolist(), "mesh": self.mesh.to_dict(),
                 "modes_below_cutoff": self.modes_below_cutoff, "cutoff_hz": self.cutoff_hz,
-                "area_measurement": None if self.area_measurement is None
-                else self.area_measurement.to_dict()}
+                "damping": self.damping.to_dict(),
+                "certified": None if self.certified is None else self.certified.to_dict(),
+                "areas": None if self.areas is None else self.areas.to_dict(),
+                "error_budget": None if self.error_budget is None
+                else [b.to_dict() for b in self.error_budget],
+                "gap_split": None if split is None else [g.to_dict() for g in split]}

@@ -1,8 +1,7 @@
 """The user's damping law: ``--xi``, ``--alpha/--beta`` or ``--damping FILE.json``.
 
-One options dataclass (:class:`DampingLawOptions`), one argparse helper
-(:func:`add_damping_arguments`) and one resolver (:func:`resolve_damping`) that turns the
-options into Rayleigh coefficients with a statement of where they came from:
+One options dataclass (:class:`DampingLawOptions`) and one resolver (:func:`resolve_damping`)
+that turns the options into Rayleigh coefficients with a statement of where they came from:
 
 * ``--xi XI``: eq. 1.2 at the model's first two axial ω (the 1D rod's or the 3D solid's);
 * ``--alpha A --beta B``: given;
@@ -17,7 +16,6 @@ Every JSON that applies damping carries :meth:`DampingLaw.to_dict`: ``law``, ``s
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 from collections.abc import Callable
@@ -96,23 +94,6 @@ def law_label(law: dict[str, Any]) -> str:
     """One line for text output: "alpha = 3153.7 1/s, beta = 8.86e-07 s (paper eq. 5.4 ...)"."""
     return (f"alpha = {law['alpha_per_s']:.6g} 1/s, beta = {law['beta_s']:.4g} s "
             f"({law['source']})")
-
-
-def add_damping_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add ``--xi``, ``--alpha``, ``--beta`` and ``--damping`` (default: the paper's eq. 5.4)."""
-    g = parser.add_argument_group("damping (default: the paper's eq. 5.4 alpha, beta)")
-    g.add_argument("--xi", type=float, help="damping ratio at the model's first two axial "
-                                            "modes (eq. 1.2)")
-    g.add_argument("--alpha", type=float, help="Rayleigh alpha [1/s] (with --beta)")
-    g.add_argument("--beta", type=float, help="Rayleigh beta [s] (with --alpha)")
-    g.add_argument("--damping", type=Path, metavar="FILE.json", dest="damping_file",
-                   help="the rayleigh block of `chisel identify --json` output")
-
-
-def options_from_args(args: argparse.Namespace) -> DampingLawOptions:
-    """The :class:`DampingLawOptions` of parsed arguments (raises ValueError on bad input)."""
-    return DampingLawOptions(xi=args.xi, alpha=args.alpha, beta=args.beta,
-                             damping_file=args.damping_file)
 
 
 def _rayleigh_block(path: Path) -> dict[str, Any]:

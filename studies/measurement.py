@@ -18,26 +18,19 @@ from typing import Any
 import numpy as np
 from chisel.fem3d.gauge import Bridge, GaugeSpec, bridge_vector
 from chisel.fem3d.response import Impact, ModalResponse, default_duration, sample_times
-from chisel.geometry import MM, ChiselParams, gauge_z
-from chisel.geometry.solids import DEFAULT_KIND
+from chisel.geometry import MM
+from chisel.geometry.source import SolidSource
 from chisel.studies.damping_law import DampingLaw, DampingLawOptions, resolve_damping
 from numpy.typing import NDArray
 
 log = logging.getLogger(__name__)
-
-#: Elements per section of the 1D rod beside the 3D record: fine enough that its modes below
-#: any cutoff used here (≤ 200 kHz) are converged (the paper's 15 elements are not above mode 2).
-ROD_ELEMENTS = (20, 40, 144, 30)
 
 
 @dataclass(frozen=True, kw_only=True)
 class Simulate3DOptions:
     """Mesh, impact, gauge and record of a simulated 3D measurement (mm where typed)."""
 
-    kind: str = DEFAULT_KIND  #: solid variant (geometry.solids.KINDS)
-    h_mm: float = 6.0  #: mesh size [mm]
-    mesher: str = "gmsh"  #: mesher (deterministic, keeps the CAD flats the gauge sits on)
-    order: int = 2  #: element order
+    h_mm: float = 6.0  #: size of the graded curved P2 mesh [mm]
     cutoff_hz: float = 60e3  #: modes below this are kept [Hz]
     check_cutoff: bool = True  #: also solve up to 2 × cutoff and report the change
     duration: float = 2e-3  #: record length [s]
@@ -52,9 +45,8 @@ class Simulate3DOptions:
     cache_dir: Path | None = None  #: mesh cache
 
     def __post_init__(self) -> None:
-        from chisel.geometry.mesh import check_request
-
-        check_request(h_mm=self.h_mm, kind=self.kind, mesher=self.mesher)
+        if not self.h_mm > 0:
+            raise ValueError(f"h_mm must be > 0 mm, got {self.h_mm}")
         for name in ("cutoff_hz", "duration", "sample_rate", "impulse"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
@@ -71,9 +63,9 @@ class Simulate3DOptions:
             self.cutoff_hz), eccentricity=self.eccentric_mm * MM, tilt_deg=self.tilt_deg,
             direction_deg=self.gauge_angle_deg)
 
-    def gauge(self, p: ChiselParams) -> GaugeSpec:
-        """The foil at the chisel's gauge height."""
-        return GaugeSpec(z=gauge_z(p), length=self.gauge_mm[0] * MM,
+    def gauge(self, source: SolidSource) -> GaugeSpec:
+        """The foil at the solid's gauge height."""
+        return GaugeSpec(z=source.gauge_z_mm * MM, length=self.gauge_mm[0] * MM,
                          width=self.gauge_mm[1] * MM, angle_deg=self.gauge_angle_deg)
 
 
@@ -134,7 +126,7 @@ class Measurement3D:
     def to_dict(self) -> dict[str, Any]:
         """The ``chisel simulate --model 3d --json`` object."""
         o = self.options
-        return {"model": "3d", "kind": o.kind, "mesh": self.mesh,
+        return {"model": "3d", "mesh": self.mesh,
                 "damping": self.damping.to_dict(),
                 "impact": {"impulse_n_s": self.impact.impulse, "pulse": "half-sine",
                            "pulse_duration_s": self.impact.duration,
@@ -151,14 +143,15 @@ class Measurement3D:
                 "modes": [m.to_dict() for m in self.modes]}
 
 
-def rod_strain_same_pulse(p: ChiselParams, kind: str, damping: DampingLaw, impact: Impact,
+def rod_strain_same_pulse(source: SolidSource, damping: DampingLaw, impact: Impact,
                           t: NDArray[np.float64], cutoff_hz: float) -> NDArray[np.float64]:
-    """The 1D rod's gauge strain for the same half-sine and α, β, modes below ``cutoff_hz``."""
-    from chisel.fem1d import chisel_rod, rod_modes
+    """The sliced rod's gauge strain for the same half-sine and α, β, modes below
+    ``cutoff_hz`` (its 1 mm elements are converged far above any cutoff used here)."""
+    from chisel.fem1d import rod_modes
+    from chisel.fem1d.rods import source_sliced_rod
     from chisel.fem3d.response import modal_coordinates
-    from chisel.geometry.solids import variant_profile
 
-    rod = chisel_rod(p, elements_per_section=ROD_ELEMENTS, profile=variant_profile(p, kind))
+    rod = source_sliced_rod(source)
     modes = rod_modes(rod)
     keep = modes.frequencies_hz < cutoff_hz
     eta = modal_coordinates(modes.omega[keep], modes.shapes[0, keep],
@@ -193,22 +186,21 @@ class SolvedSolid:
     top_hz: float  #: the cutoff solved to [Hz]
 
 
-def solve_solid(p: ChiselParams, options: Simulate3DOptions) -> SolvedSolid:
+def solve_solid(source: SolidSource, options: Simulate3DOptions) -> SolvedSolid:
     """Mesh, assemble and solve every mode below the cutoff (2 × with the check)."""
     from chisel.fem3d import Material, assemble, classify_modes
     from chisel.fem3d.response import modes_below
-    from chisel.geometry.mesh import mesh_solid
+    from chisel.geometry.graded_mesh import graded_mesh
 
-    mesh = mesh_solid(p, h_mm=options.h_mm, kind=options.kind, mesher=options.mesher,
-                      cache_dir=options.cache_dir)
-    assembly = assemble(mesh, Material.from_params(p), order=options.order)
+    mesh = graded_mesh(source, h_mm=options.h_mm, cache_dir=options.cache_dir)
+    assembly = assemble(mesh, Material.from_params(source.params), order=2)
     top = options.cutoff_hz * (2.0 if options.check_cutoff else 1.0)
     modes = modes_below(assembly, top)
     return SolvedSolid(assembly=assembly, modes=modes, classes=classify_modes(modes),
                        top_hz=top)
 
 
-def measure(p: ChiselParams, solid: SolvedSolid, options: Simulate3DOptions,
+def measure(source: SolidSource, solid: SolvedSolid, options: Simulate3DOptions,
             damping: DampingLawOptions) -> Measurement3D:
     """The gauge record of ``options`` on an already solved solid (modes up to its top)."""
     from chisel.fem3d.response import modal_response
@@ -219,7 +211,7 @@ def measure(p: ChiselParams, solid: SolvedSolid, options: Simulate3DOptions,
     impact, modes, classes = options.impact(), solid.modes, solid.classes
     law = resolve_damping(damping, lambda: _axial_omegas(classes, modes.omega))
     response = modal_response(modes, law.coefficients, impact, cutoff_hz=options.cutoff_hz)
-    row = bridge_vector(solid.assembly.basis, options.gauge(p), options.bridge)
+    row = bridge_vector(solid.assembly.basis, options.gauge(source), options.bridge)
     t = sample_times(options.duration, options.sample_rate)
     log.info("modal sum: %d modes below %.0f Hz, %d samples",
              int((modes.frequencies_hz < options.cutoff_hz).sum()), options.cutoff_hz, len(t))
@@ -227,28 +219,28 @@ def measure(p: ChiselParams, solid: SolvedSolid, options: Simulate3DOptions,
     doubled = response.output(row, t, below_hz=top) if options.check_cutoff else None
     return Measurement3D(
         time=t, strain=response.output(row, t), strain_doubled=doubled,
-        strain_1d=rod_strain_same_pulse(p, options.kind, law, impact, t, options.cutoff_hz),
+        strain_1d=rod_strain_same_pulse(source, law, impact, t, options.cutoff_hz),
         modes=_contributions(response, classes, row), damping=law, options=options,
         impact=impact, mesh={"n_dofs": solid.assembly.n_dofs, "h_mm": options.h_mm,
-                             "mesher": options.mesher, "order": options.order,
+                             "mesher": "gmsh, graded, curved", "order": 2,
                              "modes_solved": modes.n_modes,
                              "highest_hz": float(modes.frequencies_hz[-1])})
 
 
-def simulate_3d(p: ChiselParams, options: Simulate3DOptions,
+def simulate_3d(source: SolidSource, options: Simulate3DOptions,
                 damping: DampingLawOptions) -> Measurement3D:
-    """Simulate the gauge record of ``options`` on chisel ``p`` (see module docstring)."""
-    return measure(p, solve_solid(p, options), options, damping)
+    """Simulate the gauge record of ``options`` on ``source`` (see module docstring)."""
+    return measure(source, solve_solid(source, options), options, damping)
 
 
 #: The study's Fig. 6 3D panel: a centred blow and one this far off the axis [mm].
 PANEL_ECCENTRIC_MM = 1.0
 
 
-def panel_records(p: ChiselParams, options: Simulate3DOptions,
+def panel_records(source: SolidSource, options: Simulate3DOptions,
                   damping: DampingLawOptions) -> tuple[Measurement3D, Measurement3D]:
     """The centred and the :data:`PANEL_ECCENTRIC_MM` eccentric quarter-bridge records on one
     solve (the study's Fig. 6 3D panel)."""
-    solid = solve_solid(p, options)
-    return tuple(measure(p, solid, replace(options, eccentric_mm=e), damping)
+    solid = solve_solid(source, options)
+    return tuple(measure(source, solid, replace(options, eccentric_mm=e), damping)
                  for e in (0.0, PANEL_ECCENTRIC_MM))

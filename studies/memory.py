@@ -1,27 +1,35 @@
-"""Size guards run before expensive work: one memory bound, ``--max-memory-gb``.
+"""The one memory model, and the guard that refuses work above ``--max-memory-gb``.
 
-The bound defaults to :data:`AVAILABLE_FRACTION` of the memory the machine has available
-now (``MemAvailable`` of ``/proc/meminfo``, else the free physical pages). A 3D command
-estimates the mesh it is about to make from ``h_mm`` and the solid's volume
-(:func:`chisel.geometry.mesh.estimate_mesh`), then the solve's peak memory from the DOFs
-(:func:`chisel.studies.convergence.nested.memory_estimate_gb`), and refuses with the estimate in
-the message when it exceeds the bound, before any meshing.
+Peak resident memory [GB] of the work a command is about to do, estimated before it starts:
+
+* making a mesh: :data:`MESHING_BASE_GB` + :data:`MESHING_GB_PER_NODE` × vertices, the vertices
+  from the solid's volume and h (:func:`chisel.geometry.mesh.estimate_mesh`);
+* a modal solve (assembly, LDLᵀ factorization, Lanczos): :data:`SOLVE_BASE_GB` +
+  :data:`GB_PER_DOF` × free DOFs, P1 or P2 (:func:`solve_gb`).
+
+The bound defaults to :data:`AVAILABLE_FRACTION` of the memory the machine has available now
+(``MemAvailable`` of ``/proc/meminfo``, else the free physical pages). A refusal names the
+request, the estimate and the bound, before any meshing or solving.
 """
 
 from __future__ import annotations
 
-import argparse
 import os
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from chisel.geometry import ChiselParams
-
 if TYPE_CHECKING:
     from chisel.geometry.mesh import MeshEstimate
+    from chisel.geometry.source import SolidSource
 
 AVAILABLE_FRACTION = 0.5  #: share of the available memory one command may plan to use
 FALLBACK_GB = 4.0  #: the default bound where the available memory cannot be read [GB]
+#: Peak memory per free DOF of assembly + factorization + Lanczos [GB]: 1.91 GB measured at
+#: 166k DOF for P1 and P2 alike (benchmarks/bench_sweep_memory.py), rounded up.
+GB_PER_DOF = {1: 12e-6, 2: 14e-6}
+SOLVE_BASE_GB = 0.5  #: interpreter, libraries and mesh beside a solve [GB]
+MESHING_BASE_GB = 0.6  #: peak RSS of meshing the chisel at 6 mm (0.59 GB measured)
+MESHING_GB_PER_NODE = 2e-5  #: growth of that peak per vertex (0.08 GB from 886 to 5280)
 
 
 def available_memory_gb() -> float | None:
@@ -44,21 +52,23 @@ def default_max_memory_gb() -> float:
     return FALLBACK_GB if available is None else AVAILABLE_FRACTION * available
 
 
-def add_memory_option(parser: argparse.ArgumentParser) -> None:
-    """Add ``--max-memory-gb`` (the same option, help and default everywhere)."""
-    parser.add_argument(
-        "--max-memory-gb", type=float, default=None, metavar="GB",
-        help=f"refuse work estimated above this memory [GB] (default {AVAILABLE_FRACTION:g} "
-             "x the machine's available memory)")
-
-
 def memory_bound(value: float | None) -> float:
-    """The bound to use: ``value`` (checked > 0) or the machine default."""
+    """The bound to use: ``value`` (checked > 0) or the machine default [GB]."""
     if value is None:
         return default_max_memory_gb()
     if not value > 0:  # also refuses NaN
         raise ValueError(f"--max-memory-gb must be > 0, got {value}")
     return float(value)
+
+
+def solve_gb(dofs: int, order: int) -> float:
+    """Estimated peak memory of one modal solve with ``dofs`` P``order`` DOFs [GB]."""
+    return SOLVE_BASE_GB + GB_PER_DOF[order] * dofs
+
+
+def meshing_gb(nodes: int) -> float:
+    """Estimated peak memory of making a mesh of ``nodes`` vertices [GB]."""
+    return MESHING_BASE_GB + MESHING_GB_PER_NODE * nodes
 
 
 def _refuse(estimate_gb: float, bound_gb: float, detail: str, advice: str) -> None:
@@ -67,42 +77,47 @@ def _refuse(estimate_gb: float, bound_gb: float, detail: str, advice: str) -> No
                          f"--max-memory-gb {bound_gb:.3g} GB; not started ({advice})")
 
 
-def check_estimate_memory(est: MeshEstimate, *, order: int | None, bound_gb: float,
-                          what: str) -> None:
+def check_estimate(est: MeshEstimate, *, order: int | None, bound_gb: float, what: str,
+                   option: str = "--h-mm") -> None:
     """Refuse making the mesh ``est`` (and, unless ``order`` is None, a P``order`` solve on it)
-    when the estimated peak memory exceeds ``bound_gb``."""
-    from chisel.studies.convergence.nested import memory_estimate_gb
-
+    when the estimated peak memory exceeds ``bound_gb``; the advice names ``option``."""
     if order is None:
-        _refuse(est.meshing_gb, bound_gb,
-                f"{what} gives ~{est.nodes:.3g} nodes, {est.tets:.3g} tets, which", "raise --h-mm")
+        _refuse(meshing_gb(est.nodes), bound_gb,
+                f"{what} gives ~{est.nodes:.3g} nodes, {est.tets:.3g} tets, which",
+                f"raise {option}")
         return
     dofs = est.dofs(order)
-    _refuse(max(memory_estimate_gb(dofs, order), est.meshing_gb), bound_gb,
+    _refuse(max(solve_gb(dofs, order), meshing_gb(est.nodes)), bound_gb,
             f"{what} gives ~{est.nodes:.3g} nodes, ~{dofs:.3g} P{order} DOFs, which",
-            "raise --h-mm")
+            f"raise {option}")
 
 
-def check_mesh_memory(params: ChiselParams, *, h_mm: float, kind: str, bound_gb: float) -> None:
-    """Refuse meshing ``kind`` at ``h_mm`` if its estimated peak memory exceeds the bound."""
+def check_source(source: SolidSource, *, h_mm: float, order: int | None, bound_gb: float,
+                 option: str = "--h-mm") -> None:
+    """Refuse meshing ``source`` at ``h_mm`` (and solving it with P``order``; None: meshing
+    only) above ``bound_gb``; the message names ``h_mm`` as ``option``."""
     from chisel.geometry.mesh import estimate_mesh
 
-    check_estimate_memory(estimate_mesh(params, h_mm=h_mm, kind=kind), order=None,
-                          bound_gb=bound_gb, what=f"--h-mm {h_mm:g}")
+    where = "" if not source.is_step else f"--cad {source.cad.path} at "
+    check_estimate(estimate_mesh(source, h_mm=h_mm), order=order, bound_gb=bound_gb,
+                   what=f"{where}{option} {h_mm:g}", option=option)
 
 
-def check_solve_memory(params: ChiselParams, *, h_mm: float, kind: str, order: int,
-                       bound_gb: float) -> None:
-    """Refuse meshing and solving ``kind`` at ``h_mm`` with P``order`` above the bound."""
-    from chisel.geometry.mesh import estimate_mesh
-
-    check_estimate_memory(estimate_mesh(params, h_mm=h_mm, kind=kind), order=order,
-                          bound_gb=bound_gb, what=f"--h-mm {h_mm:g}")
-
-
-def check_dofs_memory(dofs: int, *, order: int, bound_gb: float, what: str) -> None:
+def check_dofs(dofs: int, *, order: int, bound_gb: float, what: str) -> None:
     """Refuse a P``order`` solve of ``dofs`` DOFs (a given mesh) above the bound."""
-    from chisel.studies.convergence.nested import memory_estimate_gb
+    _refuse(solve_gb(dofs, order), bound_gb, f"{what}: {dofs:.3g} P{order} DOFs",
+            "use a coarser mesh or --order 1")
 
-    _refuse(memory_estimate_gb(dofs, order), bound_gb,
-            f"{what}: {dofs:.3g} P{order} DOFs", "use a coarser mesh or --order 1")
+
+def check_certified(source: SolidSource, *, h0_mm: float, bound_gb: float) -> None:
+    """Refuse a certified sequence of ``source`` from ``h0_mm`` whose third level (h0 / 2: an
+    error bar needs three) is estimated above ``bound_gb``; later levels are stopped before
+    they start by the DOFs of those done (:mod:`chisel.studies.convergence.certified`)."""
+    from chisel.geometry.mesh import estimate_mesh
+
+    where = "" if not source.is_step else f"--cad {source.cad.path} with "
+    third = estimate_mesh(source, h_mm=h0_mm / 2.0)
+    dofs = third.dofs(2)
+    _refuse(solve_gb(dofs, 2), bound_gb,
+            f"{where}--h0-mm {h0_mm:g}: the third certified level (h = {h0_mm / 2:g} mm, "
+            f"~{dofs:.3g} P2 DOFs)", "raise --h0-mm")

@@ -1,27 +1,31 @@
-"""Natural modes of one chisel (``chisel modes``): the 1D rod or the 3D solid.
+"""Natural modes of one solid source (``chisel modes``): its 1D rods or its 3D solid.
 
-1D: the rod with the elements asked for (the paper's 4/4/4/3 by default) *and* a converged rod
-(elements of at most ``element_length_mm``), so every frequency comes with the coarse rod's
-discretisation error e_i = f_i / f_i,converged − 1. The converged rod follows the chisel's own
+1D: every rod the source has (:func:`chisel.fem1d.rods.source_rods`): the paper's rod with
+the elements asked for (the paper's 4/4/4/3 by default), the converged rod with the nominal
+areas, and the converged rod with the sliced areas; a coarse paper rod's discretisation error
+e_i = f_i / f_i,converged − 1 is stated per mode. The converged rods follow the solid's own
 section lengths: for a chisel longer than the paper's, 15 elements are no longer enough, and
 the error column says so.
 
-3D: every mode up to past the ``n_axial``-th axial one, classified (:mod:`chisel.fem3d`).
+3D: every mode up to past the ``n_axial``-th axial one, classified (:mod:`chisel.fem3d`), on
+one graded curved P2 level of the solid (the 3D path of every study) or on a given mesh file.
 """
 
 from __future__ import annotations
 
 import logging
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from chisel.fem1d import PAPER_ELEMENTS
-from chisel.geometry import ChiselParams
-from chisel.geometry.solids import DEFAULT_KIND
-from chisel.geometry.tetmesh import UNITS_MM
+from chisel.fem1d import PAPER_ELEMENTS, rod_modes
+from chisel.fem1d.rod import FINE_ELEMENT_LENGTH
+from chisel.fem3d.axial import AxialModes
+from chisel.geometry.mesh import DEFAULT_H_MM
+from chisel.geometry.source import SolidSource
+from chisel.geometry.tetmesh import UNITS_MM, TetMesh
+from chisel.studies.comparison import MeshInfo, RodName, RodSummary
 from numpy.typing import NDArray
 
 log = logging.getLogger(__name__)
@@ -37,10 +41,10 @@ class ModesOptions:
 
     model: str  #: ``1d`` or ``3d``
     n_axial: int = 4  #: axial modes wanted
-    elements: tuple[int, ...] = PAPER_ELEMENTS  #: 1D: elements per section, top to bottom
-    element_length_mm: float = 1.0  #: 1D: longest element of the converged rod [mm]
-    order: int = 2  #: 3D: element order (1, 2)
-    h_mm: float | None = None  #: 3D: mesh size [mm] (None: the mesher's default)
+    elements: tuple[int, ...] = PAPER_ELEMENTS  #: 1D: the paper rod's elements per section
+    element_length_mm: float = FINE_ELEMENT_LENGTH * 1e3  #: 1D: converged rods' longest [mm]
+    order: int = 2  #: 3D on a mesh file: element order (1, 2)
+    h_mm: float = DEFAULT_H_MM  #: 3D: size of the graded curved P2 level [mm]
     mesh: Path | None = None  #: 3D: solve this tagged VTU instead of meshing
     mesh_units: str = "mm"  #: 3D: coordinate units of ``mesh`` ("mm" or "m")
 
@@ -56,7 +60,7 @@ class ModesOptions:
             raise ValueError(f"element_length_mm must be > 0 mm, got {self.element_length_mm}")
         if self.order not in (1, 2):
             raise ValueError(f"order must be 1 or 2, got {self.order}")
-        if self.h_mm is not None and not self.h_mm > 0:
+        if not self.h_mm > 0:
             raise ValueError(f"h_mm must be > 0 mm, got {self.h_mm}")
         if self.mesh_units not in UNITS_MM:
             raise ValueError(f"mesh_units must be one of {', '.join(UNITS_MM)}, got "
@@ -67,53 +71,52 @@ class ModesOptions:
 
 @dataclass(frozen=True, kw_only=True)
 class RodModesResult:
-    """The coarse rod's axial modes beside the converged rod's."""
+    """The rods of a source and their first axial frequencies."""
 
-    elements: tuple[int, ...]  #: coarse rod: elements per section
-    converged_elements: tuple[int, ...]  #: converged rod: elements per section
-    frequencies_hz: NDArray[np.float64]  #: coarse rod [Hz], (n_axial,)
-    converged_hz: NDArray[np.float64]  #: converged rod [Hz], (n_axial,)
+    elements: tuple[int, ...]  #: the paper rod's elements per section
+    rods: dict[RodName, RodSummary | None]  #: each rod (None: not defined for the source)
+    cad_mass_kg: float  #: ρ V of the solid's B-rep [kg]
 
     @property
-    def discretisation_rel(self) -> NDArray[np.float64]:
-        """The coarse rod's error per mode, f / f_converged − 1."""
-        return self.frequencies_hz / self.converged_hz - 1.0
+    def discretisation_rel(self) -> NDArray[np.float64] | None:
+        """The paper rod's error per mode, f / f_nominal − 1 (None without a paper rod)."""
+        paper, nominal = self.rods[RodName.PAPER], self.rods[RodName.NOMINAL]
+        if paper is None or nominal is None:
+            return None
+        return paper.frequencies_hz / nominal.frequencies_hz - 1.0
 
     def to_dict(self) -> dict[str, Any]:
         """The ``chisel modes --model 1d --json`` object."""
-        return {"model": "1d", "elements": list(self.elements),
-                "converged_elements": list(self.converged_elements),
-                "modes": [{"mode": i + 1, "f_hz": float(f), "kind": "axial",
-                           "axial_index": i + 1, "converged_f_hz": float(c),
-                           "discretisation_rel": float(e)}
-                          for i, (f, c, e) in enumerate(zip(
-                              self.frequencies_hz, self.converged_hz, self.discretisation_rel,
-                              strict=True))]}
+        e = self.discretisation_rel
+        return {"model": "1d", "elements": list(self.elements), "cad_mass_kg": self.cad_mass_kg,
+                "rods": {str(k): None if v is None else v.to_dict() for k, v in self.rods.items()},
+                "discretisation_rel": None if e is None else e.tolist()}
 
 
-def _per_section(element_sections: tuple[str, ...]) -> tuple[int, ...]:
-    """Elements per section, in rod order, from each element's section name."""
-    return tuple(element_sections.count(name) for name in dict.fromkeys(element_sections))
+def rod_modes_result(source: SolidSource, options: ModesOptions) -> RodModesResult:
+    """Solve every rod of ``source`` (the paper rod with ``options.elements``)."""
+    from chisel.fem1d.rods import source_rods, variant_rod
+    from chisel.fem1d.sliced import rod_mass_kg
 
-
-def rod_modes_result(params: ChiselParams, options: ModesOptions) -> RodModesResult:
-    """Solve the coarse rod of ``options.elements`` and the converged rod of chisel ``params``."""
-    from chisel.fem1d import chisel_rod, converged_rod, rod_modes
-
-    rod = chisel_rod(params, elements_per_section=options.elements)
-    fine = converged_rod(params, element_length=options.element_length_mm * 1e-3)
-    if options.n_axial > rod.n_dofs:
-        raise ValueError(f"n_axial must be <= {rod.n_dofs} for a rod of {list(options.elements)}"
-                         f" elements, got {options.n_axial}")
-    result = RodModesResult(
-        elements=tuple(options.elements), converged_elements=_per_section(fine.element_sections),
-        frequencies_hz=rod_modes(rod, options.n_axial).frequencies_hz,
-        converged_hz=rod_modes(fine, options.n_axial).frequencies_hz)
-    worst = int(np.argmax(np.abs(result.discretisation_rel)))
-    if abs(result.discretisation_rel[worst]) > DISCRETISATION_WARN_REL:
+    rods = source_rods(source, element_length=options.element_length_mm * 1e-3)
+    paper = None if rods.paper is None else variant_rod(source.params, source.kind,
+                                                       tuple(options.elements))
+    out = {}
+    for name, rod in ((RodName.PAPER, paper), (RodName.NOMINAL, rods.nominal),
+                      (RodName.SLICED, rods.sliced)):
+        if rod is not None and options.n_axial > rod.n_dofs:
+            raise ValueError(f"n_axial must be <= {rod.n_dofs} for the {name} rod of "
+                             f"{len(rod.lengths)} elements, got {options.n_axial}")
+        out[name] = None if rod is None else RodSummary(
+            elements=len(rod.lengths), mass_kg=rod_mass_kg(rod),
+            frequencies_hz=rod_modes(rod, options.n_axial).frequencies_hz)
+    result = RodModesResult(elements=tuple(options.elements), rods=out,
+                            cad_mass_kg=source.params.density_kg_m3 * source.sliced.volume_m3)
+    e = result.discretisation_rel
+    if e is not None and np.max(np.abs(e)) > DISCRETISATION_WARN_REL:
+        worst = int(np.argmax(np.abs(e)))
         log.warning("the %d-element rod is %+.1f %% off the converged rod on mode %d: use "
-                    "--elements to refine it", sum(options.elements),
-                    100 * result.discretisation_rel[worst], worst + 1)
+                    "--elements to refine it", sum(options.elements), 100 * e[worst], worst + 1)
     return result
 
 
@@ -121,46 +124,46 @@ def rod_modes_result(params: ChiselParams, options: ModesOptions) -> RodModesRes
 class SolidModesResult:
     """Every 3D mode up to past the n-th axial one, with the mesh it was solved on."""
 
-    axial: Any  #: :class:`chisel.fem3d.AxialModes`
-    mesh: Any  #: :class:`chisel.studies.comparison.MeshInfo`
-    source: str  #: the VTU solved, or ``mesh_solid``
-    tet_mesh: Any  #: the :class:`chisel.geometry.tetmesh.TetMesh` [mm] solved (mode files)
+    axial: AxialModes  #: the modes, classified, the axial ones picked
+    mesh: MeshInfo  #: the discretisation
+    source: str  #: the VTU solved, or the solid's graded level
+    tet_mesh: TetMesh  #: the mesh [mm] solved (mode files)
 
     def to_dict(self) -> dict[str, Any]:
         """The ``chisel modes --model 3d --json`` object."""
         ax = self.axial
+        f = ax.modes.frequencies_hz
         return {"model": "3d", "mesh": self.mesh.to_dict() | {"source": self.source},
                 "cutoff_hz": ax.cutoff_hz, "count_below_cutoff": ax.count_below_cutoff,
-                "axial": [{"axial_index": i + 1, "mode": k + 1,
-                           "f_hz": float(ax.frequencies_hz[k])} for i, k in enumerate(ax.axial)],
+                "axial": [{"axial_index": i + 1, "mode": k + 1, "f_hz": float(f[k])}
+                          for i, k in enumerate(ax.axial)],
                 "modes": ax.to_rows()}
 
 
-def solid_modes_result(params: ChiselParams, options: ModesOptions, *,
-                       max_memory_gb: float = math.inf) -> SolidModesResult:
-    """Mesh (or read ``options.mesh``) and find the 3D modes up to the n-th axial one.
-
-    A mesh file is refused if its extent does not match the chisel's length (units) and a
-    solve estimated above ``max_memory_gb`` [GB] is refused before meshing or solving.
-    """
+def solid_modes_result(source: SolidSource, options: ModesOptions, *,
+                       max_memory_gb: float) -> SolidModesResult:
+    """The 3D modes up to the n-th axial one on a graded level of ``source`` (or on
+    ``options.mesh``, refused if its extent does not match the solid's length); a solve
+    estimated above ``max_memory_gb`` [GB] is refused before meshing or solving."""
     from chisel.fem3d import Material, find_axial_modes
-    from chisel.geometry.mesh import DEFAULT_H_MM, mesh_solid
     from chisel.geometry.refine import predicted_dofs
     from chisel.geometry.tetmesh import check_extent, read_vtu
     from chisel.studies.compare import mesh_info
-    from chisel.studies.memory import check_dofs_memory, check_solve_memory
+    from chisel.studies.convergence.certified import single_level
+    from chisel.studies.memory import check_dofs, check_source
 
-    h_mm = None if options.mesh else (options.h_mm or DEFAULT_H_MM)
-    if options.mesh:
-        mesh = read_vtu(options.mesh, units=options.mesh_units)
-        check_extent(mesh, params.total_length_mm, where=f"--mesh {options.mesh}")
-        check_dofs_memory(predicted_dofs(mesh, 0, options.order), order=options.order,
-                          bound_gb=max_memory_gb, what=f"--mesh {options.mesh}")
-    else:
-        check_solve_memory(params, h_mm=h_mm, kind=DEFAULT_KIND, order=options.order,
-                           bound_gb=max_memory_gb)
-        mesh = mesh_solid(params, h_mm=h_mm)
-    axial = find_axial_modes(mesh, Material.from_params(params), n_axial=options.n_axial,
-                             order=options.order)
-    return SolidModesResult(axial=axial, mesh=mesh_info(axial, h_mm), tet_mesh=mesh,
-                            source=str(options.mesh) if options.mesh else "mesh_solid")
+    if options.mesh is None:
+        check_source(source, h_mm=options.h_mm, order=2, bound_gb=max_memory_gb)
+        level = single_level(source, h_mm=options.h_mm, n_axial=options.n_axial)
+        return SolidModesResult(axial=level.axial, mesh=mesh_info(level.axial, options.h_mm),
+                                source=f"graded level of {source.label}", tet_mesh=level.mesh)
+    mesh = read_vtu(options.mesh, units=options.mesh_units)
+    check_extent(mesh, source.length_mm, where=f"--mesh {options.mesh}")
+    check_dofs(predicted_dofs(mesh, 0, options.order), order=options.order,
+               bound_gb=max_memory_gb, what=f"--mesh {options.mesh}")
+    mesh = TetMesh(points_mm=mesh.points_mm, tets=mesh.tets, tags=mesh.tags,
+                   gauge_mm=np.array(source.gauge_mm), info=mesh.info)
+    axial = find_axial_modes(mesh, Material.from_params(source.params),
+                             n_axial=options.n_axial, order=options.order)
+    return SolidModesResult(axial=axial, mesh=mesh_info(axial, None), tet_mesh=mesh,
+                            source=str(options.mesh))

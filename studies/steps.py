@@ -31,6 +31,7 @@ from typing import Any, TypeVar
 
 import numpy as np
 from chisel.geometry import ChiselParams
+from chisel.geometry.source import SolidSource
 from chisel.studies.codec import decode, encode
 from chisel.studies.report.output import atomic_path, to_jsonable
 
@@ -42,6 +43,19 @@ ENTRY_FORMAT = 2  #: bump when the entry layout changes (1 was pickle)
 
 MATERIAL_FIELDS = ("youngs_modulus_pa", "density_kg_m3", "poisson_ratio")  #: not geometry
 ROD_EXCLUDED = ("poisson_ratio",)  #: the axial rod does not see ν
+
+
+def source_inputs(source: SolidSource, *, rod: bool = False) -> dict[str, Any]:
+    """The solid's part of a step's inputs: a parametric solid's kind and parameters, or a STEP
+    file's digest and frame with the material and the gauge; without the Poisson ratio for a
+    ``rod`` step (the axial rod does not see ν)."""
+    if source.is_step:
+        params = {k: getattr(source.params, k) for k in (*MATERIAL_FIELDS, "gauge_from_impact_mm")}
+    else:
+        params = param_subset(source.params)
+    if rod:
+        params = {k: v for k, v in params.items() if k not in ROD_EXCLUDED}
+    return {"solid": source.mesh_kind, "params": params}
 
 
 def param_subset(params: ChiselParams, *, exclude: Sequence[str] = ()) -> dict[str, float]:

@@ -1,16 +1,23 @@
-"""The default end-to-end study (``chisel study``): every model on the default chisel.
+"""The end-to-end study (``chisel study``): every model on one solid source.
 
-Steps, each cached by :class:`chisel.studies.steps.StepCache` (keyed on the inputs it uses and its
-code), so an interrupted study resumes where it stopped:
+One study for every source (:class:`~chisel.geometry.source.SolidSource`, parametric or STEP);
+the steps a source cannot answer are not run, and the source's ``limits`` say why. Each step
+is cached by :class:`chisel.studies.steps.StepCache` (keyed on the inputs it uses and its code),
+so an interrupted study resumes where it stopped:
 
-1. ``paper``: the paper's Tables 1, 2, 4, eq. 5.3/5.4 and Fig. 6 (:mod:`chisel.studies.paper`);
-2. ``converge-1d``: the rod from 4/4/4/3 elements doubled upward (:mod:`.convergence`);
-3. ``compare``: the 3D solid (P2) against the rod: frequencies, MAC, area assumptions,
-   damping (:mod:`chisel.studies.compare`), keeping the vertex shapes of the modes to render;
-4. ``converge-3d``: the chisel's base mesh refined (P1, P2; discretisation error) and, in the
-   full study, meshes of several base sizes (faceting error) (:mod:`chisel.studies.convergence.nested`);
-   with ``--quick`` the order check on a clamped square prism instead;
-5. renders of the axial and the first bending modes, a GIF and a VTU (:mod:`chisel.studies.report.render`).
+1. ``paper`` (the chisel's solids): the paper's Tables 1, 2, 4, eq. 5.3/5.4 and Fig. 6
+   (:mod:`chisel.studies.paper`);
+2. ``converge-1d``: the paper's 4/4/4/3 rod with its element counts doubled (the chisel's
+   solids) or the sliced rod's 16 mm elements halved (:mod:`chisel.studies.convergence.rod`);
+3. ``compare``: the rods against the certified 3D solid: frequencies with error bars, MAC, the
+   area assumptions, the damping law, the error budget (:mod:`chisel.studies.compare`), and the
+   finest level's modes to render;
+4. ``gauge-3d`` (the chisel's solids): the Fig. 6 3D panel, quarter-bridge records of a centred
+   and an eccentric blow on the finest level's mesh (:mod:`chisel.studies.measurement`);
+5. ``method-checks`` (``--method-checks``): the nested uniform P1/P2 refinement of one base mesh
+   and the faceting sweep over base sizes (:mod:`chisel.studies.convergence.nested`);
+6. renders of the axial and the first bending modes, a GIF and the ParaView collection, and
+   the figures (:mod:`chisel.studies.report.figures`).
 
 :func:`run_study` returns a :class:`StudyResult`; its ``to_dict()`` is ``results.json`` and the
 report (:mod:`chisel.studies.report`) is rendered from the same typed result.
@@ -22,36 +29,32 @@ import logging
 import time
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
-import numpy as np
 from chisel.geometry import ChiselParams
-from chisel.geometry.mesh import DEFAULT_H_MM
-from chisel.geometry.refine import mesh_digest
-from chisel.geometry.solids import DEFAULT_KIND
+from chisel.geometry.source import Capability, SolidSource, SourceDescription
+from chisel.studies.compare import STUDY_RTOL, CompareOptions
 from chisel.studies.comparison import Comparison
-from chisel.studies.convergence.nested import Convergence3DResult, LevelModes, Sweep3DOptions
+from chisel.studies.convergence.certified import CertifyOptions
+from chisel.studies.convergence.nested import Convergence3DResult, Sweep3DOptions
 from chisel.studies.convergence.richardson import ConvergenceResult
 from chisel.studies.damping_law import DampingLawOptions
+from chisel.studies.measurement import Measurement3D
 from chisel.studies.paper import PaperResult
 from chisel.studies.report.figures import Figures, RenderedModes
 from chisel.studies.report.output import context
-from chisel.studies.report.render import RenderSet, pick_modes
-from chisel.studies.steps import ROD_EXCLUDED, StepCache, param_subset
-
-if TYPE_CHECKING:
-    from chisel.studies.measurement import Measurement3D
+from chisel.studies.report.render import RenderSet
+from chisel.studies.steps import StepCache, source_inputs
 
 log = logging.getLogger(__name__)
 
-STUDY_RTOL = 5e-4  #: the certified step's request: every axial error bar ≤ 0.05 %
-CODE_1D = ("chisel.geometry.params", "chisel.geometry.sections", "chisel.fem1d",
-           "chisel.damping", "chisel.studies.paper", "chisel.studies.convergence.richardson")
+CODE_1D = ("chisel.geometry", "chisel.fem1d", "chisel.damping", "chisel.studies.paper",
+           "chisel.studies.convergence")
 CODE_3D = ("chisel.geometry", "chisel.fem1d", "chisel.fem3d", "chisel.damping",
-           "chisel.studies.compare", "chisel.studies.comparison", "chisel.studies.budget",
-           "chisel.studies.numerics", "chisel.studies.paper", "chisel.studies.report.render",
-           "chisel.studies.report.modeset",
-           "chisel.studies.study")
+           "chisel.studies.compare", "chisel.studies.comparison", "chisel.studies.areas",
+           "chisel.studies.budget", "chisel.studies.convergence", "chisel.studies.numerics",
+           "chisel.studies.damping_law", "chisel.studies.report.render",
+           "chisel.studies.report.modeset", "chisel.studies.study")
 CODE_GAUGE = ("chisel.geometry", "chisel.fem1d", "chisel.fem3d", "chisel.damping",
               "chisel.studies.measurement", "chisel.studies.damping_law", "chisel.studies.paper")
 
@@ -60,43 +63,62 @@ CODE_GAUGE = ("chisel.geometry", "chisel.fem1d", "chisel.fem3d", "chisel.damping
 class StudyOptions:
     """Settings of one study run (``--quick`` picks the coarse preset)."""
 
-    quick: bool = False  #: coarse settings (test suite, < 2 min)
-    h_mm: float = DEFAULT_H_MM  #: chisel mesh size of the 1D-vs-3D comparison [mm]
-    mesher: str = "pytetwild"  #: mesher of the chisel meshes
+    quick: bool = False  #: coarse settings (the test suite's)
     n_axial: int = 4  #: axial modes compared and rendered
     n_bending: int = 4  #: bending modes rendered
-    levels_1d: int = 7  #: 1D convergence levels (4/4/4/3 × 2^k)
-    conv_h_mm: float = 6.0  #: base mesh of the 3D refinement sweep [mm]
-    conv_levels: int = 2  #: 3D refinement levels (P2; P1 gets one more)
-    base_h_mm: tuple[float, ...] = (6.0, 4.5, 3.0)  #: geometry sweep base sizes [mm]
+    levels_1d: int = 7  #: 1D convergence levels
+    #: the certified 3D sequence (its ``n_axial`` is the study's)
+    certify: CertifyOptions = field(default_factory=lambda: CertifyOptions(rtol=STUDY_RTOL))
     budget: bool = True  #: error budget on the simpler solids
-    #: per-solve memory bound of the 3D sweeps [GB]: the drawing's P2 sweep needs ~7 GB at its
-    #: second level (base h = 6 mm, ~600k DOFs), and a study needs two levels
-    max_memory_gb: float = 8.0
+    budget_rtol: float = 2e-3  #: the budget solids' request [-]
+    budget_h0_mm: float = 12.0  #: the budget solids' coarsest level [mm]
+    method_checks: bool = False  #: the nested refinement and the faceting sweep
+    conv_h_mm: float = 6.0  #: method checks: base mesh of the nested refinement [mm]
+    conv_levels: int = 2  #: method checks: refinement levels (P2; P1 gets one more)
+    base_h_mm: tuple[float, ...] = (6.0, 4.5, 3.0)  #: method checks: faceting sweep sizes [mm]
     gif: bool = True  #: animate the first axial mode
     mesh_cache: str | None = None  #: mesh cache directory (None: the mesher's default)
     damping: DampingLawOptions = field(default_factory=DampingLawOptions)  #: the damping law
     gauge_cutoff_hz: float = 60e3  #: Fig. 6 3D panel: 3D modes kept in the gauge record [Hz]
+    #: bound of the certified levels [GB] (None: half the memory the machine has available when
+    #: the study runs; only a given bound is part of the steps' keys)
+    max_memory_gb: float | None = None
 
     def __post_init__(self) -> None:
-        from chisel.geometry.mesh import check_request
-
-        check_request(h_mm=self.h_mm, kind=DEFAULT_KIND, mesher=self.mesher)
-        for name in ("n_axial", "levels_1d", "conv_levels"):
-            if getattr(self, name) < (3 if name == "levels_1d" else 1):
-                raise ValueError(f"{name} must be >= {3 if name == 'levels_1d' else 1}, "
-                                 f"got {getattr(self, name)}")
-        if self.n_bending < 0:
-            raise ValueError(f"n_bending must be >= 0, got {self.n_bending}")
+        for name, low in (("n_axial", 1), ("levels_1d", 3), ("conv_levels", 1), ("n_bending", 0)):
+            if getattr(self, name) < low:
+                raise ValueError(f"{name} must be >= {low}, got {getattr(self, name)}")
+        self.compare_options(1.0)  # its own checks, before any step
 
     @classmethod
     def preset(cls, *, quick: bool, **values: Any) -> StudyOptions:
-        """The full study, or the quick one (coarse mesh, short sweeps, prism order check)."""
+        """The full study, or the quick one (coarse certified levels, short sweeps)."""
         if quick:
-            values = {"h_mm": 6.0, "n_bending": 2, "levels_1d": 5, "conv_levels": 3,
-                      "gauge_cutoff_hz": 30e3,
-                      "base_h_mm": (), "budget": False, "gif": False, **values}
+            values = {"certify": CertifyOptions(rtol=1e-2, h0_mm=12.0), "n_bending": 2,
+                      "levels_1d": 5, "gauge_cutoff_hz": 30e3, "budget": False, "gif": False,
+                      **values}
         return cls(quick=quick, **values)
+
+    def memory_bound_gb(self) -> float:
+        """The bound of the certified levels [GB]: the given one, or the machine's."""
+        from chisel.studies.memory import memory_bound
+
+        return memory_bound(self.max_memory_gb)
+
+    def compare_options(self, bound_gb: float) -> CompareOptions:
+        """The comparison these options ask for, its levels bounded by ``bound_gb`` [GB]."""
+        return CompareOptions(n_axial=self.n_axial,
+                              certify=replace(self.certify, max_memory_gb=bound_gb),
+                              budget=self.budget, budget_rtol=self.budget_rtol,
+                              budget_h0_mm=self.budget_h0_mm,
+                              damping=self.damping, mesh_cache=self.mesh_cache)
+
+    def sweep_options(self) -> Sweep3DOptions:
+        """The method checks' settings."""
+        return Sweep3DOptions(h_mm=self.conv_h_mm, levels=self.conv_levels + 1,
+                              n_axial=self.n_axial, base_h_mm=self.base_h_mm,
+                              max_memory_gb=self.memory_bound_gb(),
+                              mesh_cache=self.mesh_cache)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -104,7 +126,7 @@ class StudyMeta:
     """How the study ran."""
 
     options: StudyOptions  #: its settings
-    params: ChiselParams  #: the chisel
+    params: ChiselParams  #: the parameters (the material; a parametric solid's dimensions)
     seconds: float  #: wall time [s]
     steps_computed: tuple[str, ...]  #: steps run now
     steps_loaded: tuple[str, ...]  #: steps loaded from the cache
@@ -117,180 +139,142 @@ class StudyMeta:
 
 
 @dataclass(frozen=True, kw_only=True)
+class BesidePaper:
+    """One mode of a chisel's sliced rod beside the paper's Table 1 (a design change)."""
+
+    mode: int  #: axial mode number
+    f1d_hz: float  #: this chisel's sliced rod [Hz]
+    paper_hz: float  #: the paper's Table 1 [Hz]
+
+    @property
+    def rel_diff(self) -> float:
+        """f(this chisel) / f(paper) − 1 [-]."""
+        return self.f1d_hz / self.paper_hz - 1.0
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON form."""
+        return asdict(self) | {"rel_diff": self.rel_diff}
+
+
+def beside_paper(comparison: Comparison) -> tuple[BesidePaper, ...]:
+    """The sliced rod of ``comparison`` beside the paper's Table 1, mode by mode."""
+    from chisel.studies.comparison import RodName
+    from chisel.studies.paper import PAPER
+
+    f = comparison.rod_hz(RodName.SLICED)
+    return tuple(BesidePaper(mode=k + 1, f1d_hz=float(x), paper_hz=float(y))
+                 for k, (x, y) in enumerate(zip(f, PAPER["table1_hz"], strict=False)))
+
+
+@dataclass(frozen=True, kw_only=True)
 class StudyResult:
     """Everything the study computed and wrote: the one source of results.json and the report."""
 
     meta: StudyMeta  #: settings, timing, cache use
-    paper: PaperResult  #: the paper reproduced
-    convergence_1d: ConvergenceResult  #: the rod from the paper's counts doubled upward
-    compare: Comparison  #: the 1D-vs-3D comparison
-    convergence_3d: Convergence3DResult  #: 3D refinement (the prism check with ``--quick``)
+    source: SourceDescription  #: the solid and what it cannot answer
+    paper: PaperResult | None  #: the paper reproduced (None: not for this source)
+    #: without the paper's rod, the sliced rod beside the paper's Table 1 (else empty)
+    beside_paper: tuple[BesidePaper, ...]
+    convergence_1d: ConvergenceResult  #: the rod refined
+    compare: Comparison  #: the rods against the certified 3D solid
+    gauge_3d: tuple[Measurement3D, ...] | None  #: Fig. 6 3D panel (None: not for this source)
+    method_checks: Convergence3DResult | None  #: nested refinement, faceting (None: not run)
     renders: RenderedModes  #: the mode pictures written
     figures: Figures  #: the matplotlib figures written
-    gauge_3d: tuple[Measurement3D, ...] = ()  #: Fig. 6 3D panel: centred, eccentric records
-    certified: Any = None  #: :class:`.certify3d.CertifiedComparison` (None with ``--quick``)
 
     def to_dict(self) -> dict[str, Any]:
         """The ``results.json`` object, after the context block (tool, parameters, options)."""
         return context(self.meta.params, self.meta.options) | {
-                "meta": self.meta.to_dict(), "paper": self.paper.to_dict(),
-                "convergence_1d": self.convergence_1d.to_dict(),
-                "compare": self.compare.to_dict(),
-                "convergence_3d": self.convergence_3d.to_dict(),
-                "renders": self.renders.to_dict(), "figures": self.figures.to_dict(),
-                "gauge_3d": [m.to_dict() for m in self.gauge_3d],
-                "certified": None if self.certified is None else self.certified.to_dict()}
+            "meta": self.meta.to_dict(), "source": self.source.to_dict(),
+            "paper": None if self.paper is None else self.paper.to_dict(),
+            "beside_paper": [x.to_dict() for x in self.beside_paper],
+            "convergence_1d": self.convergence_1d.to_dict(),
+            "compare": self.compare.to_dict(),
+            "gauge_3d": None if self.gauge_3d is None else [m.to_dict() for m in self.gauge_3d],
+            "method_checks": None if self.method_checks is None
+            else self.method_checks.to_dict(),
+            "renders": self.renders.to_dict(), "figures": self.figures.to_dict()}
 
 
-def _compare(params: ChiselParams, options: StudyOptions) -> tuple[Comparison, RenderSet]:
-    from chisel.geometry.mesh import mesh_solid
+def _compare(source: SolidSource, options: StudyOptions) -> tuple[Comparison, RenderSet]:
     from chisel.studies.compare import compare_with_modes
+    from chisel.studies.report.render import pick_modes
 
-    log.info("meshing the chisel at h = %g mm", options.h_mm,
-             extra={"progress": ("1D vs 3D", 0, 2)})
-    mesh = mesh_solid(params, h_mm=options.h_mm, mesher=options.mesher,
-                      cache_dir=options.mesh_cache)
-    log.info("3D modes and the comparison", extra={"progress": ("1D vs 3D", 1, 2)})
-    comparison, axial = compare_with_modes(params, mesh=mesh, h_mm=options.h_mm,
-                                           n_axial=options.n_axial, budget=options.budget,
-                                           cache_dir=options.mesh_cache,
-                                           damping=options.damping)
-    log.info("comparison done", extra={"progress": ("1D vs 3D", 2, 2)})
-    renders = pick_modes(mesh, axial, n_axial=options.n_axial, n_bending=options.n_bending)
-    comparison = replace(comparison, mesh=replace(comparison.mesh, digest=mesh_digest(mesh)))
+    comparison, finest = compare_with_modes(source,
+                                            options.compare_options(options.memory_bound_gb()))
+    renders = pick_modes(finest.mesh, finest.axial, n_axial=options.n_axial,
+                         n_bending=options.n_bending)
     return comparison, renders
 
 
-def _gauge_3d(params: ChiselParams, options: StudyOptions) -> tuple[Measurement3D, ...]:
-    """The Fig. 6 3D panel's records: quarter bridge, centred and 1 mm eccentric."""
+def _gauge_3d(source: SolidSource, options: StudyOptions,
+              h_mm: float) -> tuple[Measurement3D, ...]:
+    """The Fig. 6 3D panel's records on the finest certified level's mesh (``h_mm``)."""
     from chisel.studies.measurement import Simulate3DOptions, panel_records
 
     log.info("3D gauge records (Fig. 6 3D panel)")
-    o = Simulate3DOptions(h_mm=options.h_mm, mesher=options.mesher,
-                          cutoff_hz=options.gauge_cutoff_hz, check_cutoff=False,
+    o = Simulate3DOptions(h_mm=h_mm, cutoff_hz=options.gauge_cutoff_hz, check_cutoff=False,
                           duration=4e-3, cache_dir=options.mesh_cache)
-    return panel_records(params, o, options.damping)
+    return panel_records(source, o, options.damping)
 
 
-def _solved_p2(comparison: Comparison) -> dict[str, LevelModes]:
-    """The comparison's P2 solve as a result the 3D geometry sweep can reuse, by mesh digest."""
-    return {comparison.mesh.digest: LevelModes(dofs=comparison.mesh.dofs,
-                                               axial_hz=comparison.f3d_hz, kinds=())}
+def _convergence_1d(source: SolidSource, options: StudyOptions) -> ConvergenceResult:
+    from chisel.studies.convergence.rod import convergence_1d, sliced_convergence
+
+    if source.supports(Capability.PAPER):
+        return convergence_1d(source.params, levels=options.levels_1d, n_modes=options.n_axial)
+    return sliced_convergence(source, levels=options.levels_1d, n_modes=options.n_axial)
 
 
-def prism_check(*, side_mm: float, length_mm: float, material: Any, options: StudyOptions,
-                cache: StepCache) -> Convergence3DResult:
-    """P1/P2 refinement of a clamped square prism of ``side_mm`` and ``length_mm`` [mm]."""
-    from chisel.fem3d.mesh import box_tet_mesh
-    from chisel.studies.convergence.nested import refinement_sweep
+def step_inputs(source: SolidSource, options: StudyOptions) -> dict[str, dict]:
+    """What each step depends on (its cache key's inputs), by step name.
 
-    prism = box_tet_mesh(width_mm=side_mm, depth_mm=side_mm, length_mm=length_mm,
-                         cells=(1, 1, 8))
-    inputs = {"prism_side_mm": side_mm, "length_mm": length_mm, "cells": 8}
-    sweeps = [refinement_sweep(prism, material, order=o, levels=options.conv_levels + 2 - o,
-                               n_axial=2, max_memory_gb=options.max_memory_gb, cache=cache,
-                               inputs=inputs) for o in (1, 2)]
-    return Convergence3DResult(solid="clamped square prism", sweeps=tuple(sweeps),
-                               side_mm=side_mm, length_mm=length_mm)
-
-
-def _prism_check(params: ChiselParams, options: StudyOptions,
-                 cache: StepCache) -> Convergence3DResult:
-    """The prism check with the chisel's length and shank area."""
-    from chisel.fem3d.forms import Material
-    from chisel.geometry.sections import chisel_sections
-
-    side = float(np.sqrt(chisel_sections(params)[1].area_bottom)) * 1e3
-    return prism_check(side_mm=side, length_mm=params.total_length_mm,
-                       material=Material.from_params(params), options=options, cache=cache)
-
-
-def _certified(params: ChiselParams, options: StudyOptions, cache: StepCache,
-               comparison: Comparison) -> Any:
-    """The certified 3D frequencies and gaps (:mod:`.certify3d`), cached as a step."""
-    from chisel.studies.convergence.certified import CertifyOptions, certified_comparison
-
-    o = CertifyOptions(rtol=STUDY_RTOL, n_axial=options.n_axial,
-                       max_memory_gb=options.max_memory_gb or CertifyOptions().max_memory_gb)
-    f1d = comparison.f1d_hz
-    fine = np.array([a.f1d_fine_hz for a in comparison.axial])
-    result, _ = cache.run(
-        "certify-3d", lambda: certified_comparison(params, f1d_paper_hz=f1d,
-                                                   f1d_converged_hz=fine, options=o,
-                                                   cache_dir=options.mesh_cache),
-        inputs={"params": param_subset(params), "rtol": o.rtol, "n_axial": o.n_axial,
-                "max_memory_gb": o.max_memory_gb, "f1d": f1d.tolist(), "fine": fine.tolist()},
-        code=(*CODE_3D, "chisel.studies.convergence.certified"))
-    return result
-
-
-def sweep_options(options: StudyOptions) -> Sweep3DOptions:
-    """The full study's 3D sweep settings (validated when the study starts)."""
-    return Sweep3DOptions(kind=DEFAULT_KIND, mesher=options.mesher, h_mm=options.conv_h_mm,
-                          orders=(1, 2), levels=options.conv_levels + 1,
-                          n_axial=options.n_axial, base_h_mm=options.base_h_mm,
-                          max_memory_gb=options.max_memory_gb, mesh_cache=options.mesh_cache)
-
-
-def _converge_3d(params: ChiselParams, options: StudyOptions, cache: StepCache,
-                 comparison: Comparison) -> Convergence3DResult:
-    from chisel.studies.convergence.nested import convergence_3d
-
-    if options.quick:
-        return _prism_check(params, options, cache)
-    return convergence_3d(params, sweep_options(options), cache=cache,
-                          solved=_solved_p2(comparison))
-
-
-def step_inputs(params: ChiselParams, options: StudyOptions) -> dict[str, dict]:
-    """What each top-level step depends on (its cache key's inputs), by step name.
-
-    The 1D steps do not see the Poisson ratio or any 3D option; the comparison sees every
-    parameter and its own options only.
+    The 1D steps do not see the Poisson ratio or any 3D option; the comparison sees the
+    solid, the material and its own options only.
     """
-    rod = {"params": param_subset(params, exclude=ROD_EXCLUDED)}
-    damping = asdict(options.damping)
+    rod = source_inputs(source, rod=True)
+    solid = source_inputs(source)
+    compare = asdict(options.compare_options(1.0)) | {"max_memory_gb": options.max_memory_gb}
     return {
         "paper": rod,
-        "converge-1d": {**rod, "levels": options.levels_1d},
-        "compare": {"params": param_subset(params), "h_mm": options.h_mm,
-                    "mesher": options.mesher, "n_axial": options.n_axial,
-                    "n_bending": options.n_bending, "budget": options.budget,
-                    "damping": damping},
-        "gauge-3d": {"params": param_subset(params), "h_mm": options.h_mm,
-                     "mesher": options.mesher, "cutoff_hz": options.gauge_cutoff_hz,
-                     "damping": damping},
+        "converge-1d": {**rod, "levels": options.levels_1d, "n_axial": options.n_axial},
+        "compare": {**solid, "compare": compare, "n_bending": options.n_bending},
+        "gauge-3d": {**solid, "compare": compare, "cutoff_hz": options.gauge_cutoff_hz,
+                     "damping": asdict(options.damping)},
     }
 
 
-def run_study(params: ChiselParams, options: StudyOptions, *, cache: StepCache,
+def run_study(source: SolidSource, options: StudyOptions, *, cache: StepCache,
               out: Path) -> StudyResult:
-    """Run every step (cached) and write the renders and figures into ``out``."""
-    from chisel.studies.convergence.richardson import convergence_1d
+    """Run every step the source supports (cached) and write the renders and figures."""
+    from chisel.studies.convergence.nested import convergence_3d
     from chisel.studies.paper import reproduce_paper
-    from chisel.studies.report.figures import write_figures, write_gauge_figure, write_renders
+    from chisel.studies.report.figures import write_figures, write_renders
 
     start = time.perf_counter()
-    if not options.quick:
-        sweep_options(options)  # bad 3D settings fail here, before any step
-    inputs = step_inputs(params, options)
-    paper, _ = cache.run("paper", lambda: reproduce_paper(params), inputs=inputs["paper"],
-                         code=CODE_1D)
-    conv1d, _ = cache.run("converge-1d",
-                          lambda: convergence_1d(params, levels=options.levels_1d),
+    inputs = step_inputs(source, options)
+    paper = cache.run("paper", lambda: reproduce_paper(source.params), inputs=inputs["paper"],
+                      code=CODE_1D)[0] if source.supports(Capability.PAPER) else None
+    conv1d, _ = cache.run("converge-1d", lambda: _convergence_1d(source, options),
                           inputs=inputs["converge-1d"], code=CODE_1D)
-    (comparison, renders), _ = cache.run("compare", lambda: _compare(params, options),
+    (comparison, renders), _ = cache.run("compare", lambda: _compare(source, options),
                                          inputs=inputs["compare"], code=CODE_3D)
-    conv3d = _converge_3d(params, options, cache, comparison)
-    certified = None if options.quick else _certified(params, options, cache, comparison)
-    gauge, _ = cache.run("gauge-3d", lambda: _gauge_3d(params, options),
-                         inputs=inputs["gauge-3d"], code=CODE_GAUGE)
+    gauge = None
+    if source.supports(Capability.GAUGE_3D):
+        h_finest = comparison.mesh.h_mm
+        gauge, _ = cache.run("gauge-3d", lambda: _gauge_3d(source, options, h_finest),
+                             inputs=inputs["gauge-3d"], code=CODE_GAUGE)
+    checks = None
+    if options.method_checks:
+        checks = convergence_3d(source, options.sweep_options(), cache=cache)
     pictures = write_renders(renders, out, gif=options.gif)
-    figures = replace(write_figures(paper, conv1d, conv3d, out),
-                      fig6_3d=write_gauge_figure(gauge, out))
-    meta = StudyMeta(options=options, params=params,
+    figures = write_figures(source.params, paper=paper, conv1d=conv1d, comparison=comparison,
+                            gauge=gauge, out=out)
+    meta = StudyMeta(options=options, params=source.params,
                      seconds=time.perf_counter() - start,
                      steps_computed=tuple(cache.computed), steps_loaded=tuple(cache.loaded))
-    return StudyResult(meta=meta, paper=paper, convergence_1d=conv1d, compare=comparison,
-                       convergence_3d=conv3d, renders=pictures, figures=figures,
-                       gauge_3d=gauge, certified=certified)
+    return StudyResult(meta=meta, source=source.describe(), paper=paper,
+                       beside_paper=() if paper is not None else beside_paper(comparison),
+                       convergence_1d=conv1d,
+                       compare=comparison, gauge_3d=gauge, method_checks=checks,
+                       renders=pictures, figures=figures)

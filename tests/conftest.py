@@ -16,11 +16,12 @@ import os
 import chisel.geometry.mesh as mesh_module
 import pytest
 from chisel.geometry import ChiselParams
+from chisel.geometry.source import parametric_source
 
 #: Session fixtures worth building once per run: every module using one joins its xdist group.
-SHARED_FIXTURES = ("drawing_profile",)
+SHARED_FIXTURES = ("drawing_source", "drawing_profile")
 #: The longest test modules, longest first (measured with ``--durations``), run before the rest.
-LONGEST_FIRST = ("test_sweep_dask.py", "test_study.py", "test_compare.py", "test_area_budget.py",
+LONGEST_FIRST = ("test_sweep_dask.py", "test_study.py", "test_compare.py", "test_areas.py",
                  "test_measurement3d.py", "test_step.py", "test_step_certified.py",
                  "test_identify.py", "test_cache.py")
 #: Threads per xdist worker, exported before the workers start (and so before numpy loads).
@@ -85,17 +86,22 @@ def chisel() -> ChiselParams:
 @pytest.fixture(scope="session")
 def nominal_mesh(chisel, shared_mesh_cache):
     """The nominal chisel meshed by gmsh at h = 6 mm (deterministic, ~5k tets, seconds)."""
-    return mesh_module.mesh_solid(chisel, h_mm=6.0, kind="nominal", mesher="gmsh",
+    return mesh_module.mesh_solid(parametric_source(chisel, "nominal"), h_mm=6.0, mesher="gmsh",
                                   cache_dir=shared_mesh_cache)
 
 
 @pytest.fixture(scope="session")
-def drawing_profile(chisel):
-    """A(z) sliced on the default drawing-faithful solid (slow to build: share it)."""
-    from chisel.geometry.cad import chisel_solid
-    from chisel.geometry.slicing import sliced_profile
+def drawing_source(chisel):
+    """The default drawing-faithful solid as a source, its A(z) sliced (slow: share it)."""
+    source = parametric_source(chisel)
+    assert source.sliced.samples > 0
+    return source
 
-    return sliced_profile(chisel_solid(chisel, "drawing"), chisel.total_length_mm)
+
+@pytest.fixture(scope="session")
+def drawing_profile(drawing_source):
+    """A(z) sliced on the default drawing-faithful solid."""
+    return drawing_source.sliced
 
 
 @pytest.fixture

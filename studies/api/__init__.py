@@ -30,10 +30,11 @@ Rayleigh coefficients of eq. 5.4 (xi = 0.06 at the two measured frequencies):
 >>> round(r.alpha), f"{r.beta:.3g}"
 (3153, '8.86e-07')
 
-The 3D axial modes (needs cadquery and pytetwild; seconds):
+The rods of a solid and its certified 3D solid (cadquery and gmsh; a minute):
 
->>> mesh = chisel.mesh_solid(p, h_mm=3.0)                          # doctest: +SKIP
->>> axial = chisel.find_axial_modes(mesh, chisel.Material.from_params(p))  # doctest: +SKIP
+>>> source = chisel.parametric_source(p)                           # or chisel.step_source(F, p)
+>>> c = chisel.compare(source)                                     # doctest: +SKIP
+>>> [round(a.f3d_hz) for a in c.axial]                             # doctest: +SKIP
 
 Damping from a strain record:
 
@@ -50,6 +51,8 @@ from typing import Any
 _ENTRY_POINTS = {
     "ChiselParams": "chisel.geometry.params",
     "make_params": "chisel.geometry.config",
+    "parametric_source": "chisel.geometry.source",
+    "step_source": "chisel.geometry.source",
     "mesh_solid": "chisel.geometry.mesh",
     "chisel_rod": "chisel.fem1d.rod",
     "rod_modes": "chisel.fem1d.modal",
@@ -62,7 +65,10 @@ _ENTRY_POINTS = {
     "load_record": "chisel.damping.records",
     "IdentifyOptions": "chisel.damping.identify",
     "identify": "chisel.damping.identify",
-    "compare_1d_3d": "chisel.studies.compare",
+    "compare": "chisel.studies.compare",
+    "CompareOptions": "chisel.studies.compare",
+    "certify_axial": "chisel.studies.convergence.certified",
+    "CertifyOptions": "chisel.studies.convergence.certified",
 }
 
 try:

@@ -18,7 +18,6 @@ from collections.abc import Sequence
 
 from chisel import __version__
 from chisel.geometry import make_params
-from chisel.geometry.params import check_cad_only
 from chisel.studies.cli.progress import StderrHandler, ours_or_warning
 from chisel.studies.report.output import command_context
 
@@ -32,6 +31,7 @@ COMMAND_MODULES = (
     "chisel.studies.cli.render",
     "chisel.studies.cli.geometry",
     "chisel.studies.cli.modes",
+    "chisel.studies.cli.compare",
     "chisel.studies.cli.export",
     "chisel.studies.cli.sweep",
 )
@@ -122,7 +122,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     _configure_logging(args)
     try:
         params = make_params(args.config, args.overrides)
-        check_cad_only(params, cad=getattr(args, "cad", None) is not None)
         args.context = command_context(args, params)
         return int(args.func(args, params) or 0)
     except KeyboardInterrupt:

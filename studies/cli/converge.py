@@ -8,11 +8,18 @@ from pathlib import Path
 
 import numpy as np
 from chisel.geometry import ChiselParams
-from chisel.geometry.solids import KINDS
-from chisel.studies.cli.options import default_arg, default_of, options_from
+from chisel.studies.cli.options import (
+    add_source_options,
+    default_arg,
+    default_of,
+    options_from,
+    source_from,
+)
 from chisel.studies.cli.progress import command_progress
 from chisel.studies.convergence.nested import Sweep3DOptions
-from chisel.studies.convergence.richardson import ConvergenceResult, convergence_1d, error_figure
+from chisel.studies.convergence.richardson import ConvergenceResult
+from chisel.studies.convergence.rod import convergence_1d
+from chisel.studies.report.figures import error_figure
 from chisel.studies.report.output import (
     check_writable,
     format_table,
@@ -21,6 +28,9 @@ from chisel.studies.report.output import (
     save_figure,
     write_csv,
 )
+
+#: the solid ``converge --model 3d`` refines unless told: its rod is exact (analytic reference)
+DEFAULT_3D_KIND = "uniform_cylinder"
 
 
 def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
@@ -37,8 +47,6 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
                    help=f"axial modes to follow (default {d('n_axial')})")
     c.add_argument("--out", type=Path, default=Path("out/converge"),
                    help="directory for convergence.csv and convergence.png")
-    c.add_argument("--kind", default=None, choices=KINDS,
-                   help=f"3D: solid to refine (default {d('kind')}: analytic reference)")
     c.add_argument("--h-mm", type=float, default=None,
                    help=f"3D: base mesh size [mm] (default {d('h_mm'):g})")
     c.add_argument("--orders", type=int, nargs="+", default=None, choices=(1, 2),
@@ -50,6 +58,7 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
                         f"(default {d('max_memory_gb'):g} GB)")
     c.add_argument("--cache", type=Path, default=None,
                    help="3D: step cache directory for resuming (default: OUT/.cache)")
+    add_source_options(c, kind=True)
     c.set_defaults(func=run)
 
 
@@ -80,7 +89,7 @@ def run(args: argparse.Namespace, params: ChiselParams) -> int:
 
 
 #: Sweep3DOptions field -> ``chisel converge`` option
-_SWEEP_3D_OPTIONS = {"kind": "kind", "h_mm": "h_mm", "orders": "orders", "levels": "levels",
+_SWEEP_3D_OPTIONS = {"h_mm": "h_mm", "orders": "orders", "levels": "levels",
                      "n_axial": "modes", "base_h_mm": "base_h_mm",
                      "max_memory_gb": "max_memory_gb"}
 
@@ -88,13 +97,23 @@ _SWEEP_3D_OPTIONS = {"kind": "kind", "h_mm": "h_mm", "orders": "orders", "levels
 def _sweeps(args: argparse.Namespace, params: ChiselParams) -> tuple[list, object]:
     """The sweeps and the geometry sweep (3D only, else None)."""
     if args.model == "1d":
-        given = {"levels": args.levels, "n_modes": args.modes}
-        return [convergence_1d(params, **{k: v for k, v in given.items() if v is not None})], None
+        from chisel.geometry.source import Capability
+        from chisel.studies.convergence.rod import convergence_1d, sliced_convergence
+
+        source = source_from(args, params)
+        levels = args.levels or default_arg(convergence_1d, "levels")
+        n_modes = args.modes or default_arg(convergence_1d, "n_modes")
+        if source.supports(Capability.PAPER):
+            return [convergence_1d(params, levels=levels, n_modes=n_modes)], None
+        return [sliced_convergence(source, levels=levels, n_modes=n_modes)], None
     from chisel.studies.convergence.nested import convergence_3d
     from chisel.studies.steps import StepCache
 
+    if args.cad is None and args.kind is None:
+        args.kind = DEFAULT_3D_KIND
+    source = source_from(args, params)
     options = options_from(Sweep3DOptions, args, _SWEEP_3D_OPTIONS)
-    result = convergence_3d(params, options, cache=StepCache(args.cache or args.out / ".cache"))
+    result = convergence_3d(source, options, cache=StepCache(args.cache or args.out / ".cache"))
     return list(result.sweeps), result.geometry
 
 

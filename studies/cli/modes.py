@@ -1,96 +1,72 @@
-"""``chisel modes --model 1d|3d`` and ``chisel compare``: natural modes and the 1D-vs-3D check."""
+"""``chisel modes --model 1d|3d``: the rods of a solid, or its 3D modes (one level, a mesh file,
+or the certified sequence with ``--rtol``)."""
 
 from __future__ import annotations
 
 import argparse
-import logging
+import sys
 from functools import partial
 from pathlib import Path
 from typing import Any
 
 from chisel.geometry import ChiselParams
-from chisel.geometry.solids import DEFAULT_KIND
-from chisel.studies.cad_input import add_cad_options, check_cad_memory, read_cad_args
-from chisel.studies.cli import certified
-from chisel.studies.cli.options import default_of, options_from
-from chisel.studies.damping_law import add_damping_arguments, law_label
-from chisel.studies.damping_law import options_from_args as damping_options_from_args
-from chisel.studies.memory import add_memory_option, check_solve_memory, memory_bound
-from chisel.studies.modes import (
-    MODELS,
-    ModesOptions,
-    rod_modes_result,
-    solid_modes_result,
+from chisel.studies.cli.options import (
+    add_certify_options,
+    add_memory_option,
+    add_source_options,
+    certify_options,
+    default_of,
+    options_from,
+    refuse_certify_options,
+    source_from,
 )
+from chisel.studies.comparison import RodName
+from chisel.studies.modes import MODELS, ModesOptions, RodModesResult, SolidModesResult
 from chisel.studies.report.output import check_writable, format_table, print_json
-from chisel.studies.study import STUDY_RTOL
-
-log = logging.getLogger(__name__)
-
-
-def _positive(name: str, value: float | None) -> None:
-    if value is not None and not value > 0:
-        raise ValueError(f"{name} must be > 0, got {value}")
-
-
-def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
-    """Add ``modes`` and ``compare``."""
-    d = partial(default_of, ModesOptions)
-    m = sub.add_parser("modes", parents=[common],
-                       help="natural modes: the 1D rod, or the 3D solid with its axial modes")
-    m.add_argument("--model", choices=MODELS, required=True)
-    m.add_argument("--n-axial", type=int, help=f"axial modes wanted (default {d('n_axial')})")
-    m.add_argument("--elements", type=int, nargs=4, metavar="N",
-                   help="1D: elements per section, top to bottom (default: the paper's "
-                        f"{' '.join(map(str, d('elements')))})")
-    m.add_argument("--element-length-mm", type=float, metavar="MM",
-                   help="1D: longest element of the converged rod shown beside it "
-                        f"(default {d('element_length_mm'):g} mm)")
-    m.add_argument("--order", type=int, choices=(1, 2),
-                   help=f"3D element order (default {d('order')})")
-    where = m.add_mutually_exclusive_group()
-    where.add_argument("--h-mm", type=float, help="3D mesh size [mm]")
-    where.add_argument("--mesh", type=Path, metavar="FILE.vtu",
-                       help="solve this tet mesh (with its clamp tag), e.g. from `chisel mesh`")
-    m.add_argument("--mesh-units", choices=("mm", "m"),
-                   help=f"coordinate units of --mesh (default {d('mesh_units')})")
-    m.add_argument("--vtu", type=Path, metavar="DIR",
-                   help="3D: every mode as DIR/modes.pvd (ParaView; time step = mode number)")
-    m.add_argument("--uff", type=Path, metavar="FILE.uff",
-                   help="3D: every mode as UFF dataset 55 (with the nodes, dataset 2411)")
-    add_memory_option(m)
-    certified.add_arguments(m)
-    add_cad_options(m)
-    m.set_defaults(func=run_modes)
-
-    c = sub.add_parser("compare", parents=[common],
-                       help="1D rod vs 3D solid: axial frequencies, MAC, areas, error budget")
-    c.add_argument("--h-mm", type=float, default=None, help="3D mesh size [mm]")
-    c.add_argument("--n-axial", type=int, help=f"axial modes compared (default {d('n_axial')})")
-    c.add_argument("--no-budget", action="store_true",
-                   help="skip the error budget (3D runs on the simpler solids)")
-    add_damping_arguments(c)
-    add_memory_option(c)
-    certified.add_arguments(c)
-    c.add_argument("--no-certify", action="store_true",
-                   help="skip the certified 3D frequencies (by default compare refines graded "
-                        f"meshes until every axial error bar is below --rtol, default "
-                        f"{STUDY_RTOL:g})")
-    add_cad_options(c)
-    c.set_defaults(func=run_compare)
-
 
 _MODES_OPTIONS = {"n_axial": "n_axial", "elements": "elements",
                   "element_length_mm": "element_length_mm", "order": "order", "h_mm": "h_mm",
                   "mesh": "mesh", "mesh_units": "mesh_units"}
 
 
+def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
+    """Add ``modes``."""
+    d = partial(default_of, ModesOptions)
+    m = sub.add_parser("modes", parents=[common],
+                       help="natural modes: the 1D rods, or the 3D solid with its axial modes")
+    m.add_argument("--model", choices=MODELS, required=True)
+    m.add_argument("--n-axial", type=int, help=f"axial modes wanted (default {d('n_axial')})")
+    m.add_argument("--elements", type=int, nargs=4, metavar="N",
+                   help="1D: the paper rod's elements per section, top to bottom (default "
+                        f"{' '.join(map(str, d('elements')))})")
+    m.add_argument("--element-length-mm", type=float, metavar="MM",
+                   help="1D: longest element of the converged rods "
+                        f"(default {d('element_length_mm'):g} mm)")
+    where = m.add_mutually_exclusive_group()
+    where.add_argument("--h-mm", type=float,
+                       help=f"3D: size of the graded curved level [mm] (default {d('h_mm'):g})")
+    where.add_argument("--mesh", type=Path, metavar="FILE.vtu",
+                       help="3D: solve this tet mesh (with its clamp tag), e.g. from `chisel mesh`")
+    m.add_argument("--order", type=int, choices=(1, 2),
+                   help=f"3D on --mesh: element order (default {d('order')})")
+    m.add_argument("--mesh-units", choices=("mm", "m"),
+                   help=f"coordinate units of --mesh (default {d('mesh_units')})")
+    m.add_argument("--vtu", type=Path, metavar="DIR",
+                   help="3D: every mode as DIR/modes.pvd (ParaView; time step = mode number)")
+    m.add_argument("--uff", type=Path, metavar="FILE.uff",
+                   help="3D: every mode as UFF dataset 55 (with the nodes, dataset 2411)")
+    add_certify_options(m)
+    add_memory_option(m)
+    add_source_options(m, kind=True)
+    m.set_defaults(func=run)
+
+
 def _check_mode_files(args: argparse.Namespace) -> None:
     """``--vtu`` and ``--uff`` need the 3D model and a known suffix (checked before work)."""
     for option in ("vtu", "uff"):
-        if getattr(args, option) is not None and args.model != "3d":
-            raise ValueError(f"--{option} needs --model 3d (the 1D rod has no mode shapes "
-                             "on a mesh)")
+        if getattr(args, option) is not None and (args.model != "3d" or args.rtol is not None):
+            raise ValueError(f"--{option} needs --model 3d without --rtol (the modes of one "
+                             "mesh)")
     if args.uff is not None:
         if args.uff.suffix.lower() not in (".uff", ".unv"):
             raise ValueError(f"--uff {args.uff}: the file name must end in .uff or .unv")
@@ -99,14 +75,15 @@ def _check_mode_files(args: argparse.Namespace) -> None:
         check_writable(args.vtu, option="--vtu", directory=True)
 
 
-def _write_mode_files(args: argparse.Namespace, result: Any) -> dict[str, str]:
+def _write_mode_files(args: argparse.Namespace, result: SolidModesResult) -> dict[str, str]:
     """``--vtu`` (PVD collection) and ``--uff`` (dataset 55) of every computed 3D mode."""
+    from chisel.geometry.graded_mesh import corner_mesh
     from chisel.studies.report.modeset import mode_set, write_modes_uff
     from chisel.studies.report.paraview import write_mode_collection
 
-    if args.model != "3d" or (args.vtu is None and args.uff is None):
+    if args.vtu is None and args.uff is None:
         return {}
-    modes, files = mode_set(result.tet_mesh, result.axial), {}
+    modes, files = mode_set(corner_mesh(result.tet_mesh), result.axial), {}
     if args.vtu is not None:
         files["vtu"] = str(write_mode_collection(modes, args.vtu))
     if args.uff is not None:
@@ -114,191 +91,106 @@ def _write_mode_files(args: argparse.Namespace, result: Any) -> dict[str, str]:
     return files
 
 
-def run_modes(args: argparse.Namespace, params: ChiselParams) -> int:
+def run(args: argparse.Namespace, params: ChiselParams) -> int:
     """Solve and print the modes (``--json``: every computed mode); write ``--vtu``/``--uff``."""
-    cad = read_cad_args(args)
-    if cad is not None:
-        return _run_cad_modes(args, params, cad)
-    if args.rtol is not None:
-        return certified.run_certified(args, params)
-    certified.refuse_level_options(args, "they need --rtol")
+    from chisel.studies.memory import memory_bound
+
+    source = source_from(args, params)
+    if source.is_step and args.elements is not None:
+        raise ValueError("--cad takes no --elements: a STEP solid's rods come from its sliced "
+                         "sections (size them with --element-length-mm)")
     options = options_from(ModesOptions, args, _MODES_OPTIONS, model=args.model)
+    bound = memory_bound(args.max_memory_gb)
+    if args.rtol is not None:
+        return _run_certified(args, source, options, bound)
+    refuse_certify_options(args, "they need --rtol")
     _check_mode_files(args)
     if options.model == "1d":
-        result = rod_modes_result(params, options)
+        from chisel.studies.modes import rod_modes_result
+
+        result: Any = rod_modes_result(source, options)
+        data, text = result.to_dict(), rods_text(result)
     else:
-        result = solid_modes_result(params, options,
-                                    max_memory_gb=memory_bound(args.max_memory_gb))
-    data = result.to_dict() | _write_mode_files(args, result)
+        from chisel.studies.modes import solid_modes_result
+
+        result = solid_modes_result(source, options, max_memory_gb=bound)
+        data = result.to_dict() | _write_mode_files(args, result)
+        text = modes_text(result)
+    data["source"] = source.describe().to_dict()
     if args.json:
         print_json(args, data)
         return 0
-    print(modes_text(data))
+    print(text)
     for key, what in (("vtu", "ParaView collection"), ("uff", "UFF dataset 55")):
         if key in data:
             print(f"{what}: {data[key]}")
     return 0
 
 
-def _run_cad_modes(args: argparse.Namespace, params: ChiselParams, cad: Any) -> int:
-    """``modes --cad``: the rod of the sliced B-rep, or the 3D solid of the STEP file."""
-    from chisel.studies.cad_input import cad_modes
+def _run_certified(args: argparse.Namespace, source: Any, options: ModesOptions,
+                   bound: float) -> int:
+    """``modes --model 3d --rtol R``: the certified sequence; exit 1 if ``--rtol`` was not met."""
+    from chisel.fem1d import rod_modes
+    from chisel.fem1d.rods import source_sliced_rod
+    from chisel.studies.convergence.certified import certify_axial
+    from chisel.studies.memory import check_certified
 
-    if args.mesh is not None or args.elements is not None:
-        raise ValueError("--cad takes neither --mesh nor --elements: the rod's sections come "
-                         "from the solid's profile (size them with --element-length-mm)")
-    options = options_from(ModesOptions, args, _MODES_OPTIONS, model=args.model)
-    if args.rtol is not None:
-        return certified.run_certified(args, params, cad)
-    certified.refuse_level_options(args, "they need --rtol")
-    if options.model == "3d":
-        from chisel.geometry.mesh import DEFAULT_H_MM
-
-        check_cad_memory(cad, h_mm=options.h_mm or DEFAULT_H_MM,
-                         bound_gb=memory_bound(args.max_memory_gb))
-    data = cad_modes(cad, params, options)
+    if args.model != "3d":
+        raise ValueError("--rtol needs --model 3d (the 1D rod is solved exactly per mesh)")
+    if args.mesh is not None or args.h_mm is not None or args.order is not None:
+        raise ValueError("--rtol builds its own graded P2 meshes: drop --mesh, --h-mm, --order")
+    opts = certify_options(args, rtol=args.rtol, n_axial=options.n_axial, max_memory_gb=bound)
+    check_certified(source, h0_mm=opts.h0_mm, bound_gb=bound)
+    estimates = rod_modes(source_sliced_rod(source), opts.n_axial).frequencies_hz
+    result = certify_axial(source, options=opts, estimates_hz=estimates).frequencies
     if args.json:
-        print_json(args, data)
-        return 0
-    print(cad_modes_text(data))
+        print_json(args, {"model": "3d", "certified": result.to_dict(),
+                          "source": source.describe().to_dict()})
+    else:
+        print(certified_text(result))
+    if not result.converged:
+        print(f"chisel modes: --rtol {args.rtol:g} not reached: {result.stop_reason}",
+              file=sys.stderr)
+        return 1
     return 0
 
 
-def cad_modes_text(data: dict[str, Any]) -> str:
-    """The human-readable form of ``chisel modes --cad``."""
-    solid = data["cad"]["solid"] if data["model"] == "1d" else data["cad"]
-    head = (f"{solid['file']}: {1e3 * solid['length_m']:.3f} mm, units {solid['units']}, "
-            f"axis {solid['axis_direction']}, clamp end {solid['clamp_end']}")
-    if data["model"] == "3d":
-        return head + "\n" + modes_text(data)
-    rows = [(r["mode"], f"{r['f_hz']:.1f}") for r in data["modes"]]
-    mass = data["cad"]["mass_kg"]
-    return (head + f"\nrod of {data['cad']['elements']} elements on "
-            f"{len(data['cad']['profile']['sections'])} sections; mass CAD {mass['cad']:.6g} kg, "
-            f"rod {mass['rod']:.6g} kg\n" + format_table(("mode", "f [Hz]"), rows))
+def rods_text(r: RodModesResult) -> str:
+    """The human-readable form of ``chisel modes --model 1d``."""
+    rods = [n for n in RodName if r.rods[n] is not None]
+    e = r.discretisation_rel
+    n = len(r.rods[RodName.SLICED].frequencies_hz)
+    rows = [(k + 1, *[f"{r.rods[x].frequencies_hz[k]:.1f}" for x in rods],
+             *(() if e is None else (f"{100 * e[k]:+.3f} %",))) for k in range(n)]
+    head = ("mode", *[f"{x} rod, {r.rods[x].elements} el. [Hz]" for x in rods],
+            *(() if e is None else ("paper rod's discretisation",)))
+    return "Axial modes of the rods\n" + format_table(head, rows)
 
 
-def modes_text(data: dict[str, Any]) -> str:
-    """The human-readable form of ``chisel modes``."""
-    if data["model"] == "1d":
-        rows = [(r["mode"], f"{r['f_hz']:.1f}", f"{r['converged_f_hz']:.1f}",
-                 f"{100 * r['discretisation_rel']:+.3f} %") for r in data["modes"]]
-        return (f"Axial modes of the {sum(data['elements'])}-element rod "
-                f"({' '.join(map(str, data['elements']))}) beside a converged rod "
-                f"({sum(data['converged_elements'])} elements)\n"
-                + format_table(("mode", "f [Hz]", "converged [Hz]", "discretisation"), rows))
-    rows = [(r["mode"], f"{r['f_hz']:.1f}", r["kind"], r.get("axial_index") or "",
-             f"{r['axial_energy_fraction']:.3f}", f"{r['residual']:.1e}") for r in data["modes"]]
-    m = data["mesh"]
+def modes_text(r: SolidModesResult) -> str:
+    """The human-readable form of ``chisel modes --model 3d``."""
+    data = r.to_dict()
+    rows = [(x["mode"], f"{x['f_hz']:.1f}", x["kind"], x.get("axial_index") or "",
+             f"{x['axial_energy_fraction']:.3f}", f"{x['residual']:.1e}") for x in data["modes"]]
+    m = r.mesh
     return (format_table(("mode", "f [Hz]", "kind", "axial #", "axial energy", "residual"), rows)
-            + f"\n\nP{m['order']}, {m['nodes']} nodes, {m['tets']} tets, {m['dofs']} dofs; "
-              f"{data['count_below_cutoff']} modes below {data['cutoff_hz']:.0f} Hz "
+            + f"\n\nP{m.order}, {m.nodes} nodes, {m.tets} tets, {m.dofs} dofs ({r.source}); "
+              f"{r.axial.count_below_cutoff} modes below {r.axial.cutoff_hz:.0f} Hz "
               "(all found: inertia check)")
 
 
-def compare_text(data: dict[str, Any]) -> str:
-    """The human-readable form of ``chisel compare``."""
-    axial = format_table(
-        ("mode", "1D paper [Hz]", "1D fine [Hz]", "3D [Hz]", "3D/paper - 1", "3D/fine - 1",
-         "MAC"),
-        [(r["mode"], f"{r['f1d_hz']:.0f}", f"{r['f1d_fine_hz']:.0f}", f"{r['f3d_hz']:.0f}",
-          f"{100 * r['rel_diff']:+.2f} %", f"{100 * r['rel_diff_fine']:+.2f} %",
-          f"{r['mac']:.4f}") for r in data["axial"]])
-    mac = "\n".join("  ".join(f"{v:.3f}" for v in row) for row in data["mac_matrix"])
-    areas = format_table(
-        ("measured", "paper assumption", "rel. change of f1..f4", "share of 1D(fine)-3D gap"),
-        [(c["measured_sections"], c["paper_assumption"],
-          " ".join(f"{100 * x:+.4f}%" for x in c["rel_diff_vs_nominal"]),
-          " ".join(f"{x:+.3f}" for x in c["share_of_gap"])) for c in
-         data["area_assumptions"]["cases"]])
-    damping = format_table(
-        ("mode", "xi 1D", "f* 1D [Hz]", "xi 3D", "f* 3D [Hz]"),
-        [(r["mode"], f"{r['xi_1d']:.4f}", f"{r['damped_f1d_hz']:.0f}", f"{r['xi_3d']:.4f}",
-          f"{r['damped_f3d_hz']:.0f}") for r in data["damping"]])
-    parts = [f"Axial modes, 1D rod vs 3D P{data['mesh']['order']} "
-             f"({data['mesh']['dofs']} dofs)\n{axial}", f"MAC (rows 1D, columns 3D)\n{mac}",
-             f"Area assumptions (converged rod)\n{areas}",
-             f"Rayleigh damping, {law_label(data['damping_law'])}\n{damping}"]
-    if data.get("area_measurement"):
-        parts.append(measurement_text(data["area_measurement"]))
-    if data["error_budget"]:
-        budget = format_table(
-            ("solid", "3D/1D - 1 (modes 1..n)", "increment over the simpler solid"),
-            [(r["solid"], " ".join(f"{100 * x:+.2f}%" for x in r["rel_diff"]),
-              " ".join(f"{100 * x:+.2f}%" for x in r["increment"])) for r in
-             data["error_budget"]])
-        rl = data["error_budget"][0]["rayleigh_love_rel"]
-        parts.append(f"Error budget (3D vs converged 1D of each solid)\n{budget}\n"
-                     "Rayleigh-Love lateral inertia on the uniform cylinder: "
-                     + " ".join(f"{100 * x:+.3f}%" for x in rl))
-    return "\n\n".join(parts)
-
-
-def measurement_text(m: dict[str, Any]) -> str:
-    """The area assumptions measured on the drawing solid (``studies.area_budget``)."""
-    pct = " ".join
-    rows = [(e["section"], pct(f"{100 * x:+.3f}%" for x in e["rel_change"]),
-             pct(f"{x:+.3f}" for x in e["share_of_gap"] or ())) for e in
-            [*m["effects"], m["together"]]]
-    shank, tip, mass = m["shank"], m["tip"], m["mass_kg"]
-    lines = [format_table(("sliced section", "rel. change of f1..fn", "share of 1D-3D gap"),
-                          rows),
-             "interaction (all - sum): " + pct(f"{100 * x:+.4f}%" for x in m["interaction_rel"]),
-             f"shank area removed: {100 * shank['real_mean_reduction']:.1f} % over the upper "
-             f"shank (assumed {100 * shank['assumed_reduction']:.0f} %), up to "
-             f"{100 * shank['max_reduction']:.1f} %",
-             f"tip mean area {1e6 * tip['mean_real_m2']:.2f} mm^2 against "
-             f"{1e6 * tip['mean_linear_m2']:.2f} mm^2 linear",
-             f"mass: CAD {mass['cad']:.5f} kg, sliced rod {mass['rod_sliced']:.5f} kg, "
-             f"nominal rod {mass['rod_nominal']:.5f} kg"]
-    if m["remainder_rel"] is not None:
-        lines.append("3D effects (f3D / f1D of the sliced rod - 1): "
-                     + pct(f"{100 * x:+.3f}%" for x in m["remainder_rel"]))
-    return "Area assumptions measured on the drawing solid (converged rod)\n" + "\n".join(lines)
-
-
-def cad_compare_text(data: dict[str, Any]) -> str:
-    """The human-readable form of ``chisel compare --cad``."""
-    mass = data["cad"]["mass_kg"]
-    rows = [(r["mode"], f"{r['f1d_hz']:.1f}", f"{r['f3d_hz']:.1f}",
-             f"{100 * r['rel_diff']:+.2f} %") for r in data["axial"]]
-    return (f"{data['cad']['solid']['file']}: rod of {data['cad']['elements']} elements on the "
-            f"sliced B-rep vs 3D P{data['mesh']['order']} ({data['mesh']['dofs']} dofs); mass "
-            f"CAD {mass['cad']:.6g} kg, rod {mass['rod']:.6g} kg\n"
-            + format_table(("mode", "1D [Hz]", "3D [Hz]", "3D/1D - 1"), rows))
-
-
-def run_compare(args: argparse.Namespace, params: ChiselParams) -> int:
-    """Run the comparison and print it (``--json``: axial, mac_matrix, area_assumptions, ...;
-    ``certified`` unless ``--no-certify``)."""
-    from chisel.geometry.mesh import DEFAULT_H_MM
-    from chisel.studies.cad_input import cad_compare, check_certify_memory
-    from chisel.studies.compare import compare_1d_3d
-
-    _positive("--h-mm", args.h_mm)
-    options = options_from(ModesOptions, args, {"n_axial": "n_axial"}, model="3d")
-    damping = damping_options_from_args(args)
-    certify = certified.compare_options(args)
-    cad = read_cad_args(args)
-    bound = memory_bound(args.max_memory_gb)
-    if cad is None:
-        check_solve_memory(params, h_mm=args.h_mm or DEFAULT_H_MM, kind=DEFAULT_KIND, order=2,
-                           bound_gb=bound)
-        data = compare_1d_3d(params, h_mm=args.h_mm, n_axial=options.n_axial,
-                             budget=not args.no_budget, damping=damping).to_dict()
-        if certify is not None:
-            data["certified"] = certified.certified_block(params, data["axial"], certify)
-    else:
-        check_cad_memory(cad, h_mm=args.h_mm or DEFAULT_H_MM, bound_gb=bound)
-        if certify is not None:
-            check_certify_memory(cad, certify)
-        data = cad_compare(cad, params, h_mm=args.h_mm, n_axial=options.n_axial,
-                           certify=certify)
-    if args.json:
-        print_json(args, data)
-        return 0
-    text = compare_text(data) if cad is None else cad_compare_text(data)
-    if certify is not None:
-        text += "\n\n" + certified.certified_compare_text(data["certified"])
-    print(text)
-    return 0
+def certified_text(c: Any) -> str:
+    """Levels and certified frequencies (a ``CertifiedFrequencies``) as text."""
+    levels = format_table(
+        ("level", "h [mm]", "DOFs", "mesh [s]", "solve [s]", "volume error", "axial [Hz]"),
+        [(i + 1, f"{lv.h_mm:.3g}", lv.dofs, f"{lv.mesh_seconds:.1f}", f"{lv.solve_seconds:.1f}",
+          f"{lv.volume_rel_error:+.1e}", " ".join(f"{f:.1f}" for f in lv.axial_hz))
+         for i, lv in enumerate(c.levels)])
+    modes = format_table(
+        ("axial #", "f [Hz]", "error [Hz]", "rel. error", "order (h)", "asymptotic"),
+        [(k + 1, f"{f:.2f}", f"{e:.2f}", f"{r:.1e}", f"{q:.2f}", "yes" if a else "no")
+         for k, (f, e, r, q, a) in enumerate(zip(
+             c.frequencies_hz, c.errors_hz, c.relative_errors, c.orders, c.asymptotic,
+             strict=True))])
+    return (f"{levels}\n\n{modes}\n\n{c.stop_reason}: rtol {c.rtol:g}, {len(c.levels)} levels, "
+            f"{c.seconds:.0f} s")

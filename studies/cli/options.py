@@ -1,9 +1,10 @@
-"""One module per ``chisel`` subcommand group; each exposes ``register(subparsers, common)``.
+"""The options every command shares, and how argparse values become options dataclasses.
 
 Options are declared once, in the study layer's options dataclasses: an argparse option has
 ``default=None`` and its help shows the dataclass default (:func:`default_of`), and
 :func:`options_from` builds the dataclass from the options given, so the dataclass validates
-them and supplies every default.
+them and supplies every default. The shared groups: the solid source (:func:`source_from`),
+the memory bound, the damping law and the certified 3D sequence.
 """
 
 from __future__ import annotations
@@ -13,7 +14,14 @@ import inspect
 import re
 from collections.abc import Callable
 from dataclasses import MISSING, fields
-from typing import Any, TypeVar
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, TypeVar
+
+if TYPE_CHECKING:
+    from chisel.geometry import ChiselParams
+    from chisel.geometry.source import SolidSource
+    from chisel.studies.convergence.certified import CertifyOptions
+    from chisel.studies.damping_law import DampingLawOptions
 
 T = TypeVar("T")
 
@@ -50,3 +58,106 @@ def options_from(cls: Callable[..., T], args: argparse.Namespace, names: dict[st
         for field, attr in names.items():
             message = re.sub(rf"(?<![\w-]){field}\b", "--" + attr.replace("_", "-"), message)
         raise ValueError(message) from err
+
+
+def add_source_options(parser: argparse.ArgumentParser, *, kind: bool = False) -> None:
+    """The options that build the command's solid source: ``--cad`` and its frame options,
+    and with ``kind`` the parametric ``--kind``."""
+    from chisel.geometry.solids import DEFAULT_KIND, KINDS
+    from chisel.geometry.step import AXES, CLAMP_ENDS, UNITS
+
+    if kind:
+        parser.add_argument("--kind", default=None,
+                            help=f"the parametric solid: {', '.join(KINDS)} (default "
+                                 f"{DEFAULT_KIND})")
+    g = parser.add_argument_group("a chisel from STEP")
+    g.add_argument("--cad", type=Path, metavar="FILE.step",
+                   help="use the solid of this STEP file instead of the parametric chisel")
+    g.add_argument("--cad-units", choices=UNITS, default=None,
+                   help="length unit of a STEP file that names none (default mm)")
+    g.add_argument("--axis", choices=AXES, default=None,
+                   help="chisel axis of --cad (default: principal axis of least inertia)")
+    g.add_argument("--clamp-end", choices=CLAMP_ENDS, default=None,
+                   help="clamp the end face of smaller (min, default) or larger area")
+
+
+def source_from(args: argparse.Namespace, params: ChiselParams) -> SolidSource:
+    """The solid source the options name (checked before any work): the STEP file of
+    ``--cad`` in its frame, else the parametric solid ``--kind`` (default: the drawing)."""
+    from chisel.geometry.solids import DEFAULT_KIND
+    from chisel.geometry.source import parametric_source, step_source
+
+    frame = {"units": args.cad_units, "axis": args.axis, "clamp_end": args.clamp_end}
+    kind = getattr(args, "kind", None)
+    if args.cad is None:
+        if any(v is not None for v in frame.values()):
+            raise ValueError("--cad-units, --axis and --clamp-end need --cad FILE.step")
+        return parametric_source(params, kind or DEFAULT_KIND)
+    if kind is not None:
+        raise ValueError("--kind names a parametric solid: it cannot be combined with --cad")
+    return step_source(args.cad, params, units=frame["units"], axis=frame["axis"] or "principal",
+                       clamp_end=frame["clamp_end"] or "min")
+
+
+def add_memory_option(parser: argparse.ArgumentParser) -> None:
+    """``--max-memory-gb`` (the same option, help and default everywhere)."""
+    from chisel.studies.memory import AVAILABLE_FRACTION
+
+    parser.add_argument(
+        "--max-memory-gb", type=float, default=None, metavar="GB",
+        help=f"refuse work estimated above this memory [GB] (default {AVAILABLE_FRACTION:g} "
+             "x the machine's available memory)")
+
+
+def add_damping_options(parser: argparse.ArgumentParser) -> None:
+    """``--xi``, ``--alpha``, ``--beta`` and ``--damping`` (default: the paper's eq. 5.4)."""
+    g = parser.add_argument_group("damping (default: the paper's eq. 5.4 alpha, beta)")
+    g.add_argument("--xi", type=float, help="damping ratio at the model's first two axial "
+                                            "modes (eq. 1.2)")
+    g.add_argument("--alpha", type=float, help="Rayleigh alpha [1/s] (with --beta)")
+    g.add_argument("--beta", type=float, help="Rayleigh beta [s] (with --alpha)")
+    g.add_argument("--damping", type=Path, metavar="FILE.json", dest="damping_file",
+                   help="the rayleigh block of `chisel identify --json` output")
+
+
+def damping_options(args: argparse.Namespace) -> DampingLawOptions:
+    """The :class:`DampingLawOptions` of parsed arguments (raises ValueError on bad input)."""
+    from chisel.studies.damping_law import DampingLawOptions
+
+    return DampingLawOptions(xi=args.xi, alpha=args.alpha, beta=args.beta,
+                             damping_file=args.damping_file)
+
+
+def add_certify_options(parser: argparse.ArgumentParser) -> None:
+    """``--rtol``, ``--h0-mm`` and ``--max-levels`` of the certified 3D sequence."""
+    from chisel.studies.convergence.certified import CertifyOptions
+
+    d = CertifyOptions()
+    g = parser.add_argument_group("certified 3D values (graded curved P2 levels)")
+    g.add_argument("--rtol", type=float, default=None,
+                   help="refine until every axial frequency's estimated relative error is "
+                        "below RTOL")
+    g.add_argument("--h0-mm", type=float, default=None,
+                   help=f"size of the coarsest level (default {d.h0_mm:g} mm; each level "
+                        "divides it by sqrt(2))")
+    g.add_argument("--max-levels", type=int, default=None,
+                   help=f"most levels (default {d.max_levels})")
+
+
+def certify_options(args: argparse.Namespace, *, rtol: float, n_axial: int,
+                    max_memory_gb: float) -> CertifyOptions:
+    """The :class:`CertifyOptions` of the command line at ``rtol`` (unset options keep their
+    defaults); a ``ValueError`` names the option."""
+    from chisel.studies.convergence.certified import CertifyOptions
+
+    return options_from(CertifyOptions, args, {"h0_mm": "h0_mm", "max_levels": "max_levels"},
+                        rtol=rtol, n_axial=n_axial, max_memory_gb=max_memory_gb)
+
+
+def refuse_certify_options(args: argparse.Namespace, why: str) -> None:
+    """Raise ``ValueError`` if a certified-sequence option was given where nothing is
+    certified (``why``), instead of ignoring it."""
+    given = [f"--{n.replace('_', '-')}" for n in ("rtol", "h0_mm", "max_levels")
+             if getattr(args, n, None) is not None]
+    if given:
+        raise ValueError(f"{', '.join(given)} shape the certified 3D sequence: {why}")

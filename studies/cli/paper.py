@@ -7,6 +7,7 @@ from pathlib import Path
 
 from chisel.fem1d import PAPER_ELEMENTS
 from chisel.geometry import ChiselParams
+from chisel.geometry.source import parametric_source
 from chisel.studies.calibrate import DEFAULT_FIT, TABLE1_HZ, calibrate
 from chisel.studies.paper import PAPER, reproduce_paper
 from chisel.studies.report.output import (
@@ -45,7 +46,7 @@ def run_paper(args: argparse.Namespace, params: ChiselParams) -> int:
     from chisel.studies.report.plots import strain_figure
 
     check_writable(args.out, option="--out", directory=True)
-    result = reproduce_paper(params)
+    result = reproduce_paper(parametric_source(params).params)
     data = result.to_dict()
     fig = strain_figure(result.fig6, [f"xi = {x}" for x in PAPER["fig6_xi"]],
                         title="Gauge strain after an impact (paper Fig. 6)")
@@ -86,7 +87,7 @@ def paper_text(data: dict) -> str:
 
 def run_calibrate(args: argparse.Namespace, params: ChiselParams) -> int:
     """Fit and report residuals and the Jacobian's rank and condition."""
-    result = calibrate(params, targets_hz=args.targets_hz, fit=args.fit,
+    result = calibrate(parametric_source(params).params, targets_hz=args.targets_hz, fit=args.fit,
                        elements_per_section=args.elements)
     data = result.to_dict()
     if args.json:

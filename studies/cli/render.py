@@ -1,4 +1,4 @@
-"""``chisel render``: off-screen PNGs of the chisel's modes (+ GIF, + VTU for ParaView)."""
+"""``chisel render``: off-screen PNGs of a solid's modes (+ GIF, + VTU for ParaView)."""
 
 from __future__ import annotations
 
@@ -7,10 +7,14 @@ from functools import partial
 from pathlib import Path
 
 from chisel.geometry import ChiselParams
-from chisel.geometry.solids import DEFAULT_KIND
-from chisel.studies.cli.options import default_of
+from chisel.geometry.mesh import DEFAULT_H_MM
+from chisel.studies.cli.options import (
+    add_memory_option,
+    add_source_options,
+    default_of,
+    source_from,
+)
 from chisel.studies.cli.progress import command_progress
-from chisel.studies.memory import add_memory_option, check_solve_memory, memory_bound
 from chisel.studies.report.output import check_writable, print_json
 from chisel.studies.study import StudyOptions
 
@@ -20,7 +24,8 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
     r = sub.add_parser("render", parents=[common],
                        help="PNG of each mode (deformed, coloured by |u|), GIF, VTU; no display")
     r.add_argument("--out", type=Path, default=Path("out"), help="output directory (out)")
-    r.add_argument("--h-mm", type=float, default=None, help="chisel mesh size [mm]")
+    r.add_argument("--h-mm", type=float, default=DEFAULT_H_MM,
+                   help=f"size of the graded curved level [mm] (default {DEFAULT_H_MM:g})")
     d = partial(default_of, StudyOptions)
     r.add_argument("--axial", type=int, default=d("n_axial"),
                    help=f"axial modes to draw (default {d('n_axial')})")
@@ -29,29 +34,30 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
     r.add_argument("--gif", action="store_true", help="also animate the first axial mode")
     r.add_argument("--mesh-cache", type=Path, default=None, help="mesh cache directory")
     add_memory_option(r)
+    add_source_options(r, kind=True)
     r.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace, params: ChiselParams) -> int:
     """Mesh, solve (P2), pick the modes, write the pictures; print what was written."""
-    from chisel.fem3d.axial import find_axial_modes
-    from chisel.fem3d.forms import Material
-    from chisel.geometry.mesh import DEFAULT_H_MM, check_request, mesh_solid
+    from chisel.studies.convergence.certified import single_level
+    from chisel.studies.memory import check_source, memory_bound
     from chisel.studies.report.figures import write_renders
     from chisel.studies.report.render import pick_modes
 
-    h_mm = DEFAULT_H_MM if args.h_mm is None else args.h_mm
-    check_request(h_mm=h_mm, kind=DEFAULT_KIND, mesher="pytetwild")
+    if not args.h_mm > 0:
+        raise ValueError(f"--h-mm must be > 0 mm, got {args.h_mm}")
     if args.axial < 1 or args.bending < 0:
         raise ValueError(f"--axial must be >= 1 and --bending >= 0, got {args.axial}, "
                          f"{args.bending}")
+    source = source_from(args, params)
     check_writable(args.out, option="--out", directory=True)
-    check_solve_memory(params, h_mm=h_mm, kind=DEFAULT_KIND, order=2,
-                       bound_gb=memory_bound(args.max_memory_gb))
+    check_source(source, h_mm=args.h_mm, order=2, bound_gb=memory_bound(args.max_memory_gb))
     with command_progress(args):
-        mesh = mesh_solid(params, h_mm=h_mm, cache_dir=args.mesh_cache)
-        found = find_axial_modes(mesh, Material.from_params(params), n_axial=args.axial)
-        renders = pick_modes(mesh, found, n_axial=args.axial, n_bending=args.bending)
+        level = single_level(source, h_mm=args.h_mm, n_axial=args.axial,
+                             cache_dir=args.mesh_cache)
+        renders = pick_modes(level.mesh, level.axial, n_axial=args.axial,
+                             n_bending=args.bending)
         written = write_renders(renders, args.out, gif=args.gif)
     if args.json:
         print_json(args, written.to_dict())

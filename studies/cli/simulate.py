@@ -13,9 +13,16 @@ from typing import Any
 
 from chisel.fem1d import PAPER_ELEMENTS
 from chisel.geometry import ChiselParams
-from chisel.studies.damping_law import add_damping_arguments, options_from_args
+from chisel.geometry.source import Capability, SolidSource
+from chisel.studies.cli.options import (
+    add_damping_options,
+    add_memory_option,
+    add_source_options,
+    damping_options,
+    source_from,
+)
 from chisel.studies.measurement import Simulate3DOptions
-from chisel.studies.memory import add_memory_option, check_solve_memory, memory_bound
+from chisel.studies.memory import memory_bound
 from chisel.studies.report.output import (
     atomic_path,
     check_writable,
@@ -42,7 +49,7 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
                        help="free damped gauge strain after an impact, 1D rod or 3D solid "
                             "(CSV + PNG)")
     s.add_argument("--model", choices=("1d", "3d"), default="1d")
-    add_damping_arguments(s)
+    add_damping_options(s)
     s.add_argument("--duration-ms", type=float, default=_D.duration * 1e3)
     s.add_argument("--sample-rate-hz", type=float, default=_D.sample_rate)
     s.add_argument("--impulse-n-s", type=float, default=_D.impulse, metavar="J",
@@ -53,13 +60,12 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
     s.add_argument("--plot", type=Path, default=Path("out/strain.png"))
     s.add_argument("--uff", type=Path, default=None, metavar="FILE.uff",
                    help="also write the strain as UFF dataset 58")
-    s.add_argument("--elements", type=int, nargs=4, default=list(PAPER_ELEMENTS),
-                   metavar="N", help="1D: elements per section, top to bottom (paper: 4 4 4 3)")
+    s.add_argument("--elements", type=int, nargs=4, default=None, metavar="N",
+                   help="1D: the paper rod's elements per section, top to bottom (default: the "
+                        "paper's 4 4 4 3; a STEP solid: its sliced rod)")
     g = s.add_argument_group("3D (--model 3d)")
-    g.add_argument("--kind", default=_D.kind, help="solid: chisel, stepped_cylinder, "
-                                                   "uniform_cylinder")
-    g.add_argument("--h-mm", type=float, default=_D.h_mm, help="mesh size [mm]")
-    g.add_argument("--mesher", default=_D.mesher, help="pytetwild or gmsh")
+    g.add_argument("--h-mm", type=float, default=_D.h_mm,
+                   help=f"size of the graded curved P2 level [mm] (default {_D.h_mm:g})")
     g.add_argument("--cutoff-hz", type=float, default=_D.cutoff_hz,
                    help="every 3D mode below this is kept; 2x is solved for the check")
     g.add_argument("--pulse-us", type=float, default=None,
@@ -75,6 +81,7 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
     g.add_argument("--no-cutoff-check", action="store_true",
                    help="skip the solve up to 2 x cutoff")
     add_memory_option(s)
+    add_source_options(s, kind=True)
     s.set_defaults(func=run_simulate)
 
 
@@ -95,28 +102,36 @@ def _write(args: argparse.Namespace, responses: list, labels: list[str], title: 
     save_figure(strain_figure(responses, labels, title=title), args.plot, dpi=120)
 
 
-def _run_1d(args: argparse.Namespace, params: ChiselParams) -> dict[str, Any]:
-    from chisel.fem1d import chisel_rod, gauge_strain_response, rod_modes
+def _run_1d(args: argparse.Namespace, source: SolidSource) -> dict[str, Any]:
+    from chisel.fem1d import gauge_strain_response, rod_modes
+    from chisel.fem1d.rods import source_sliced_rod, variant_rod
     from chisel.studies.damping_law import resolve_damping
 
     if not args.impulse_n_s > 0:
         raise ValueError(f"--impulse-n-s must be > 0 N s, got {args.impulse_n_s}")
-    options = options_from_args(args)
-    rod = chisel_rod(params, elements_per_section=args.elements)
+    if source.supports(Capability.NOMINAL_AREAS):
+        rod, name = variant_rod(source.params, source.kind,
+                                tuple(args.elements or PAPER_ELEMENTS)), "paper rod"
+    elif args.elements is not None:
+        raise ValueError("--elements sets the paper rod; this solid has none "
+                         f"({source.label}: its rod is the sliced one)")
+    else:
+        rod, name = source_sliced_rod(source), "sliced rod"
+    options = damping_options(args)
     law = resolve_damping(options, lambda: tuple(rod_modes(rod, 2).omega))
     r = gauge_strain_response(rod, law.coefficients, duration=args.duration_ms * 1e-3,
                               sample_rate=args.sample_rate_hz, impulse=args.impulse_n_s,
                               max_memory_gb=memory_bound(args.max_memory_gb))
     c = law.coefficients
-    _write(args, [r], [f"1D rod: alpha = {c.alpha:.5g} 1/s, beta = {c.beta:.4g} s"],
+    _write(args, [r], [f"1D {name}: alpha = {c.alpha:.5g} 1/s, beta = {c.beta:.4g} s"],
            "Gauge strain after an impact")
-    return {"model": "1d", "damping": law.to_dict(), "impulse_n_s": args.impulse_n_s,
-            "samples": len(r.time)}
+    return {"model": "1d", "rod": name, "damping": law.to_dict(),
+            "impulse_n_s": args.impulse_n_s, "samples": len(r.time)}
 
 
 def _options_3d(args: argparse.Namespace) -> Simulate3DOptions:
     return Simulate3DOptions(
-        kind=args.kind, h_mm=args.h_mm, mesher=args.mesher, cutoff_hz=args.cutoff_hz,
+        h_mm=args.h_mm, cutoff_hz=args.cutoff_hz,
         check_cutoff=not args.no_cutoff_check, duration=args.duration_ms * 1e-3,
         sample_rate=args.sample_rate_hz, impulse=args.impulse_n_s,
         pulse=None if args.pulse_us is None else args.pulse_us * 1e-6,
@@ -124,21 +139,24 @@ def _options_3d(args: argparse.Namespace) -> Simulate3DOptions:
         gauge_mm=tuple(args.gauge_mm), bridge=args.bridge)
 
 
-def _run_3d(args: argparse.Namespace, params: ChiselParams) -> dict[str, Any]:
+def _run_3d(args: argparse.Namespace, source: SolidSource) -> dict[str, Any]:
     from chisel.fem1d import StrainResponse
     from chisel.studies.measurement import simulate_3d
+    from chisel.studies.memory import check_source
 
-    options, damping = _options_3d(args), options_from_args(args)
-    check_solve_memory(params, h_mm=options.h_mm, kind=options.kind, order=options.order,
-                       bound_gb=memory_bound(args.max_memory_gb))
-    m = simulate_3d(params, options, damping)
+    if args.elements is not None:
+        raise ValueError("--elements sets the 1D rod: it needs --model 1d")
+    options, damping = _options_3d(args), damping_options(args)
+    check_source(source, h_mm=options.h_mm, order=2, bound_gb=memory_bound(args.max_memory_gb))
+    m = simulate_3d(source, options, damping)
     c, J = m.damping.coefficients, m.impact.impulse
     law = f"alpha = {c.alpha:.5g} 1/s, beta = {c.beta:.4g} s"
     _write(args, [StrainResponse(m.time, m.strain, J, c),
                   StrainResponse(m.time, m.strain_1d, J, c)],
-           [f"3D {options.kind}, {options.bridge} bridge, {law}",
-            "1D rod, the same half-sine pulse and damping"], "Gauge strain after an impact")
-    return m.to_dict()
+           [f"3D {source.label}, {options.bridge} bridge, {law}",
+            "1D sliced rod, the same half-sine pulse and damping"],
+           "Gauge strain after an impact")
+    return m.to_dict() | {"source": source.describe().to_dict()}
 
 
 def run_simulate(args: argparse.Namespace, params: ChiselParams) -> int:
@@ -149,7 +167,8 @@ def run_simulate(args: argparse.Namespace, params: ChiselParams) -> int:
         if args.uff.suffix.lower() not in (".uff", ".unv"):
             raise ValueError(f"--uff {args.uff}: the file name must end in .uff or .unv")
         check_writable(args.uff, option="--uff")
-    data = (_run_3d if args.model == "3d" else _run_1d)(args, params)
+    source = source_from(args, params)
+    data = (_run_3d if args.model == "3d" else _run_1d)(args, source)
     data.update(csv=str(args.csv), plot=str(args.plot),
                 uff=None if args.uff is None else str(args.uff))
     if args.json:

@@ -7,17 +7,16 @@ import argparse
 from pathlib import Path
 
 from chisel.geometry import ChiselParams
-from chisel.geometry.solids import DEFAULT_KIND
-from chisel.studies.cad_input import (
-    add_cad_options,
-    cad_gauge_z_mm,
-    check_cad_memory,
-    read_cad_args,
+from chisel.studies.cli.options import (
+    add_certify_options,
+    add_damping_options,
+    add_memory_option,
+    add_source_options,
+    damping_options,
+    options_from,
+    source_from,
 )
-from chisel.studies.cli.options import default_of
 from chisel.studies.cli.progress import command_progress
-from chisel.studies.damping_law import add_damping_arguments, options_from_args
-from chisel.studies.memory import add_memory_option, check_solve_memory, memory_bound
 from chisel.studies.report.output import (
     check_writable,
     output_lock,
@@ -30,47 +29,51 @@ from chisel.studies.study import StudyOptions
 def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
     """Add ``study``."""
     s = sub.add_parser("study", parents=[common],
-                       help="paper, 1D and 3D models, comparison, convergence, renders, report")
+                       help="paper, 1D rods and certified 3D, comparison, renders, report")
     s.add_argument("--out", type=Path, default=Path("out"), help="output directory (out)")
     s.add_argument("--quick", action="store_true",
-                   help="coarse settings (a few minutes at most; used by the test suite)")
-    s.add_argument("--h-mm", type=float, default=None,
-                   help="chisel mesh size of the 1D-vs-3D comparison [mm] (default "
-                        f"{default_of(StudyOptions, 'h_mm'):g})")
+                   help="coarse settings (seconds; used by the test suite)")
+    s.add_argument("--method-checks", action="store_true",
+                   help="also the nested P1/P2 refinement of a pytetwild mesh and the faceting "
+                        "sweep (minutes; `chisel converge --model 3d` alone)")
     s.add_argument("--cache", type=Path, default=None,
                    help="step cache for resuming (default: OUT/.cache)")
     s.add_argument("--mesh-cache", type=Path, default=None,
                    help="mesh cache directory (default: the mesher's)")
-    add_damping_arguments(s)
+    add_certify_options(s)
+    add_damping_options(s)
     add_memory_option(s)
-    add_cad_options(s)
+    add_source_options(s, kind=True)
     s.set_defaults(func=run)
+
+
+def study_options(args: argparse.Namespace) -> StudyOptions:
+    """The :class:`StudyOptions` of the command line (the preset's certified sequence with the
+    ``--rtol``, ``--h0-mm`` and ``--max-levels`` given)."""
+    from dataclasses import replace
+
+    preset = StudyOptions.preset(quick=args.quick)
+    given = {k: getattr(args, k) for k in ("rtol", "h0_mm", "max_levels")
+             if getattr(args, k) is not None}
+    certify = options_from(type(preset.certify), argparse.Namespace(**given),
+                           {k: k for k in given}, **{k: v for k, v in vars(preset.certify).items()
+                                                     if k not in given})
+    return replace(preset, certify=certify, method_checks=args.method_checks,
+                   damping=damping_options(args), max_memory_gb=args.max_memory_gb,
+                   mesh_cache=None if args.mesh_cache is None else str(args.mesh_cache))
 
 
 def run(args: argparse.Namespace, params: ChiselParams) -> int:
     """Run the study into ``--out``; print where the report is (``--json``: the paths)."""
+    from chisel.studies.memory import check_certified, memory_bound
     from chisel.studies.report import write_report
     from chisel.studies.steps import StepCache
     from chisel.studies.study import run_study
 
-    values = {"h_mm": args.h_mm, "max_memory_gb": args.max_memory_gb,
-              "mesh_cache": None if args.mesh_cache is None else str(args.mesh_cache),
-              "damping": options_from_args(args)}
-    options = StudyOptions.preset(quick=args.quick,
-                                  **{k: v for k, v in values.items() if v is not None})
-    cad = read_cad_args(args)
     bound = memory_bound(args.max_memory_gb)
-    if not options.quick and options.max_memory_gb > bound:
-        raise ValueError(f"the study's 3D sweeps plan up to {options.max_memory_gb:g} GB per "
-                         f"solve, more than the {bound:.3g} GB this machine allows (half its "
-                         "available memory); pass --max-memory-gb (fewer sweep levels) or "
-                         "--quick")
-    if cad is None:
-        check_solve_memory(params, h_mm=options.h_mm, kind=DEFAULT_KIND, order=2,
-                           bound_gb=bound)
-    else:
-        cad_gauge_z_mm(cad, params)  # a gauge off the solid fails here, before any step
-        check_cad_memory(cad, h_mm=options.h_mm, bound_gb=bound)
+    options = study_options(args)
+    source = source_from(args, params)
+    check_certified(source, h0_mm=options.certify.h0_mm, bound_gb=bound)
     check_writable(args.out, option="--out", directory=True)
     if args.cache is not None:
         check_writable(args.cache, option="--cache", directory=True)
@@ -78,13 +81,7 @@ def run(args: argparse.Namespace, params: ChiselParams) -> int:
     with output_lock(args.out), command_progress(args):
         if args.cache is not None:
             remove_stale_temporaries(cache_dir)
-        if cad is None:
-            result = run_study(params, options, cache=StepCache(cache_dir), out=args.out)
-        else:
-            from chisel.studies.cad_study import run_cad_study
-
-            result = run_cad_study(cad, params, options, cache=StepCache(cache_dir),
-                                   out=args.out)
+        result = run_study(source, options, cache=StepCache(cache_dir), out=args.out)
         paths = write_report(result, args.out)
     if args.json:
         print_json(args, {"paths": paths, "seconds": result.meta.seconds,

@@ -1,34 +1,30 @@
 r"""Certified 3D axial frequencies: graded curved meshes refined until the error bar is met.
 
-A level is a gmsh mesh of the solid (the parametric chisel, or a STEP solid through
-:func:`chisel.geometry.graded_mesh.step_source`) at target size h_k = h_0 / r^k (r =
+A level is a gmsh mesh of a solid source (:class:`~chisel.geometry.source.SolidSource`,
+parametric or STEP) at target size h_k = h_0 / r^k (r =
 :data:`H_RATIO`), graded toward the singular edges and with curved (isoparametric P2)
 boundaries (:func:`chisel.geometry.graded_mesh.graded_mesh`), solved with P2. The meshes are
 not nested, but they are deterministic and every size in their field scales with h (the bulk,
 the curved faces, the grading), so the error behaves as e_k ≈ C h_k^p. The levels' DOFs do not
 grow as h^{-3} (the drawing's fillets and thin blade keep a fixed share), so h, not N, is the
-variable. From three levels the order p solves
-
-.. math::
-
-    \frac{f_{k-2} - f_{k-1}}{f_{k-1} - f_k}
-      = \frac{h_{k-2}^{p} - h_{k-1}^{p}}{h_{k-1}^{p} - h_k^{p}},
-
-(bisection on [3 :data:`Q_MIN`, 3 :data:`Q_MAX`], computed as q = p/3 on n_k = h_k^{-3}).
-The error of the finest level is the Richardson estimate with p capped at 3 :data:`Q_CAP`,
-times a safety factor S (:data:`SAFETY`):
+variable. From three levels the order p (:func:`chisel.studies.convergence.richardson.
+observed_order`, on the bracket :data:`ORDER_BRACKET`) gives the error of the finest level:
+the Richardson estimate with p capped at :data:`ORDER_CAP`, times a safety factor S
+(:data:`SAFETY`):
 
 .. math::
 
     |f_k - f| \le \varepsilon_k = S\,|f_{k-1} - f_k|\,
         \frac{h_k^{p}}{h_{k-1}^{p} - h_k^{p}} .
 
-If the two differences disagree in sign, or q falls outside its bracket, the sequence is not
-yet asymptotic: q is set to Q_MIN (the most pessimistic rate) and the level is flagged.
+If the two differences disagree in sign, or p falls outside its bracket, the sequence is not
+yet asymptotic: p is set to the bracket's low end (the most pessimistic rate) and the modes are
+flagged.
 Refinement stops when every one of the ``n_axial`` modes has ε_k / f_k ≤ ``rtol``, when
 ``max_levels`` are done, or before a level whose predicted peak memory
-(:func:`chisel.studies.convergence.nested.memory_estimate_gb`, DOFs extrapolated from the last
-two levels) exceeds ``max_memory_gb``.
+(:func:`chisel.studies.memory.solve_gb`, DOFs extrapolated from the last two levels) exceeds
+``max_memory_gb``. The finest level's solution (its mesh and modes) is kept for what is
+computed on it (:class:`CertifiedRun`).
 """
 
 from __future__ import annotations
@@ -41,9 +37,13 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from chisel.geometry import ChiselParams
-from chisel.geometry.graded_mesh import Grading, SolidSource
-from chisel.geometry.solids import DEFAULT_KIND
+from chisel.fem3d.axial import AxialModes
+from chisel.fem3d.forms import Material
+from chisel.geometry.graded_mesh import Grading
+from chisel.geometry.source import SolidSource
+from chisel.geometry.tetmesh import TetMesh
+from chisel.studies.convergence.richardson import extrapolated, observed_order
+from chisel.studies.memory import solve_gb
 from numpy.typing import NDArray
 
 log = logging.getLogger(__name__)
@@ -52,12 +52,12 @@ H_RATIO = math.sqrt(2.0)  #: h_{k-1} / h_k: about 2.8× the DOFs per level
 #: ε is the Richardson estimate times this. On the clamped cylinder and the ν = 0 prism the
 #: estimate was within a factor 1.3 of the true error (tests); 2 covers non-nested noise.
 SAFETY = 2.0
-Q_MIN, Q_MAX = 1.0 / 3.0, 8.0 / 3.0  #: bracket of the DOF exponent q (order in h 1 .. 8)
-#: Largest q used in the estimate (order 2 in h). The graded meshes are not nested and their
-#: DOFs grow unevenly, so three levels can overstate the order: on the clamped Ø10 × 25 mm
-#: cylinder (ν = 0.3, axisymmetric P4 reference) the observed order was 4.2 then 3.4 while the
-#: true error fell at order 3.0 then 2.1; the chisel's levels give 1.8–2.2.
-Q_CAP = 2.0 / 3.0
+ORDER_BRACKET = (1.0, 8.0)  #: orders in h an asymptotic sequence may show [-]
+#: Largest order in h used in the estimate. The graded meshes are not nested and their DOFs
+#: grow unevenly, so three levels can overstate the order: on the clamped Ø10 × 25 mm cylinder
+#: (ν = 0.3, axisymmetric P4 reference) the observed order was 4.2 then 3.4 while the true
+#: error fell at order 3.0 then 2.1.
+ORDER_CAP = 2.0
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -134,44 +134,22 @@ class CertifiedFrequencies:
                         "volume_rel_error": lv.volume_rel_error} for lv in self.levels]}
 
 
-def _difference_ratio(q: float, n: NDArray[np.float64]) -> float:
-    a, b, c = n ** (-q)
-    return (a - b) / (b - c)
-
-
-def dof_exponent(dofs: NDArray[np.float64], values: NDArray[np.float64]) -> float | None:
-    """q with e ≈ C N^{−q} through three levels (bisection), or None if not asymptotic."""
-    d1, d2 = values[0] - values[1], values[1] - values[2]
-    if d1 == 0.0 or d2 == 0.0 or np.sign(d1) != np.sign(d2):
-        return None
-    target = d1 / d2
-    lo, hi = Q_MIN, Q_MAX
-    g_lo, g_hi = _difference_ratio(lo, dofs) - target, _difference_ratio(hi, dofs) - target
-    if g_lo * g_hi > 0:
-        return None
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        g = _difference_ratio(mid, dofs) - target
-        lo, hi, g_lo = (mid, hi, g) if g * g_lo > 0 else (lo, mid, g_lo)
-    return 0.5 * (lo + hi)
-
-
-def richardson_error(dofs: NDArray[np.float64], values: NDArray[np.float64]) -> tuple:
-    """(ε of the last value [same unit], observed order in h, asymptotic) from the last three."""
-    q = dof_exponent(dofs[-3:], values[-3:])
-    asymptotic = q is not None
-    observed = Q_MIN if q is None else q
-    used = min(observed, Q_CAP)
-    n1, n2 = dofs[-2] ** (-used), dofs[-1] ** (-used)
-    error = SAFETY * abs(values[-2] - values[-1]) * n2 / (n1 - n2)
-    return float(error), 3.0 * observed, asymptotic
+def richardson_bound(h_mm: NDArray[np.float64], values: NDArray[np.float64]) -> tuple:
+    """(ε of the last value [its unit], observed order in h, asymptotic) from the last three
+    levels: S·|f∞ − f_n| with the order capped at :data:`ORDER_CAP` (module docstring)."""
+    observed = float(observed_order(h_mm, values, bracket=ORDER_BRACKET)[0])
+    asymptotic = math.isfinite(observed)
+    observed = observed if asymptotic else ORDER_BRACKET[0]
+    used = min(observed, ORDER_CAP)
+    error = SAFETY * abs(float(extrapolated(h_mm, values, used)[0]) - float(values[-1]))
+    return error, observed, asymptotic
 
 
 def estimate(levels: tuple[CertifiedLevel, ...], rtol: float, reason: str) -> CertifiedFrequencies:
     """The certified result of ``levels`` (at least three)."""
-    sizes = np.array([lv.h_mm for lv in levels], float) ** -3.0  # N ∝ h^-3, self-similar
+    h = np.array([lv.h_mm for lv in levels], float)
     f = np.array([lv.axial_hz for lv in levels])
-    out = [richardson_error(sizes, f[:, k]) for k in range(f.shape[1])]
+    out = [richardson_bound(h, f[:, k]) for k in range(f.shape[1])]
     errors = np.array([o[0] for o in out])
     converged = bool(np.all(errors <= rtol * f[-1]))
     return CertifiedFrequencies(
@@ -180,8 +158,24 @@ def estimate(levels: tuple[CertifiedLevel, ...], rtol: float, reason: str) -> Ce
         rtol=rtol, converged=converged, stop_reason="rtol reached" if converged else reason)
 
 
-def _level(source: SolidSource, material: Any, h_mm: float, options: CertifyOptions,
-           estimates: NDArray | None, cache_dir: Any) -> CertifiedLevel:
+@dataclass(frozen=True)
+class FinestLevel:
+    """The finest level's solution: what the modes are taken from (not stored by steps)."""
+
+    mesh: TetMesh  #: the graded quadratic mesh [mm], its gauge set
+    axial: AxialModes  #: every mode below its cutoff, classified, the axial ones picked
+
+
+@dataclass(frozen=True)
+class CertifiedRun:
+    """A certified sequence and its finest level's solution."""
+
+    frequencies: CertifiedFrequencies  #: the levels, values and error bars
+    finest: FinestLevel  #: the finest level's mesh and modes
+
+
+def _level(source: SolidSource, material: Material, h_mm: float, options: CertifyOptions,
+           estimates: NDArray | None, cache_dir: Any) -> tuple[CertifiedLevel, FinestLevel]:
     from chisel.fem3d.axial import find_axial_modes
     from chisel.fem3d.mesh import mesh_volume_m3, skfem_mesh
     from chisel.geometry.graded_mesh import graded_mesh
@@ -194,57 +188,49 @@ def _level(source: SolidSource, material: Any, h_mm: float, options: CertifyOpti
     found = find_axial_modes(m, material, n_axial=options.n_axial, order=2,
                              estimates_hz=estimates)
     # the CAD volume recorded at meshing: building the solid here would load OpenCascade
-    # (~460 MB resident), more than the finest level's solve needs
     volume = mesh_volume_m3(m) / (mesh.info["cad_volume_mm3"] * MM**3) - 1.0
-    return CertifiedLevel(h_mm=h_mm, dofs=found.n_dofs, axial_hz=found.axial_frequencies_hz,
-                          mesh_seconds=meshed - start,
-                          solve_seconds=time.perf_counter() - meshed, volume_rel_error=volume)
+    level = CertifiedLevel(h_mm=h_mm, dofs=found.n_dofs, axial_hz=found.axial_frequencies_hz,
+                           mesh_seconds=meshed - start,
+                           solve_seconds=time.perf_counter() - meshed, volume_rel_error=volume)
+    return level, FinestLevel(mesh=mesh, axial=found)
 
 
 def _memory_stop(levels: list[CertifiedLevel], options: CertifyOptions) -> str | None:
     """Why the next level must not start (predicted memory), or None."""
-    from chisel.studies.convergence.nested import memory_estimate_gb
-
     if len(levels) < 2:
         return None
     predicted = levels[-1].dofs ** 2 / levels[-2].dofs
-    need = memory_estimate_gb(int(predicted), 2)
+    need = solve_gb(int(predicted), 2)
     if need <= options.max_memory_gb:
         return None
     return (f"next level (h = {levels[-1].h_mm / H_RATIO:.3g} mm, ~{predicted:.0f} DOFs) would "
             f"need ~{need:.1f} GB > max_memory_gb = {options.max_memory_gb:g} GB")
 
 
-def certify_axial(p: ChiselParams, *, kind: str = DEFAULT_KIND,
-                  options: CertifyOptions = CertifyOptions(), cache_dir: Any = None,
-                  source: SolidSource | None = None,
-                  estimates_hz: NDArray[np.float64] | None = None) -> CertifiedFrequencies:
-    """Refine graded curved P2 levels until each axial frequency's error is ≤ ``rtol``.
+def certify_axial(source: SolidSource, *, options: CertifyOptions = CertifyOptions(),
+                  cache_dir: Any = None,
+                  estimates_hz: NDArray[np.float64] | None = None) -> CertifiedRun:
+    """Refine graded curved P2 levels of ``source`` until each axial frequency's error is
+    ≤ ``rtol``.
 
     Parameters
     ----------
-    p : the chisel's parameters (the material, and the solid unless ``source``)
-    kind : the parametric solid meshed when ``source`` is None
+    source : the solid (its parameters give the material)
     options : the sequence and its stop rules
     cache_dir : mesh cache directory (default ``$CHISEL_CACHE``)
-    source : the solid to mesh (:func:`chisel.geometry.graded_mesh.step_source` for a STEP
-        chisel); default the parametric solid ``kind`` of ``p``
     estimates_hz : rough axial frequencies for the first level's cutoff [Hz] (e.g. the 1D
         rod's); the later levels use the level before
 
     Returns
     -------
-    CertifiedFrequencies
-        ``converged`` False with ``stop_reason`` when the memory bound or ``max_levels``
-        stopped it first.
+    CertifiedRun
+        ``frequencies.converged`` False with ``stop_reason`` when the memory bound or
+        ``max_levels`` stopped it first; ``finest``: the last level's mesh and modes.
     """
-    from chisel.fem3d.forms import Material
-    from chisel.geometry.graded_mesh import parametric_source
-
-    source = source or parametric_source(p, kind)
-    material = Material.from_params(p)
+    material = Material.from_params(source.params)
     levels: list[CertifiedLevel] = []
     reason = f"max_levels = {options.max_levels} reached"
+    finest = None
     while len(levels) < options.max_levels:
         stop = _memory_stop(levels, options)
         if stop:
@@ -252,89 +238,28 @@ def certify_axial(p: ChiselParams, *, kind: str = DEFAULT_KIND,
             break
         h = options.h0_mm / H_RATIO ** len(levels)
         estimates = levels[-1].axial_hz if levels else estimates_hz
-        levels.append(_level(source, material, h, options, estimates, cache_dir))
+        finest = None  # the previous level's solution is not kept through the next one
         # a level's modes, bases and mesh sit in reference cycles that Python's collector
-        # (triggered by object counts, not bytes) had not freed when the next level peaked:
-        # collecting here lowered the finest level's peak from 729 to 695 MB at 97k DOFs
+        # (triggered by object counts, not bytes) has not freed when the next level peaks
         gc.collect()
+        level, finest = _level(source, material, h, options, estimates, cache_dir)
+        levels.append(level)
         log.info("level %d: h = %.3g mm, %d DOFs, axial %s Hz", len(levels), h,
-                 levels[-1].dofs, np.round(levels[-1].axial_hz, 2).tolist())
+                 level.dofs, np.round(level.axial_hz, 2).tolist())
         if len(levels) >= options.min_levels:
             result = estimate(tuple(levels), options.rtol, reason)
             if result.converged:
-                return result
-    if len(levels) < 3:
-        raise RuntimeError(f"only {len(levels)} levels fit ({reason}): an error bar needs 3")
-    return estimate(tuple(levels), options.rtol, reason)
+                return CertifiedRun(frequencies=result, finest=finest)
+    if len(levels) < 3 or finest is None:
+        raise ValueError(f"{source.label}: only {len(levels)} certified levels fit ({reason}); "
+                         "an error bar needs 3: raise --max-memory-gb or --h0-mm")
+    return CertifiedRun(frequencies=estimate(tuple(levels), options.rtol, reason), finest=finest)
 
 
-@dataclass(frozen=True, kw_only=True)
-class CertifiedGap:
-    """One 1D–3D gap g = f_3D / f_1D − 1 (compare's ``rel_diff``) with the 3D error bar."""
-
-    mode: int  #: axial mode number (1-based)
-    f1d_hz: float  #: the 1D frequency [Hz] (exact for its model: no error bar)
-    f3d_hz: float  #: certified 3D frequency [Hz]
-    f3d_error_hz: float  #: its error bound ε [Hz]
-    gap: float  #: f_3D / f_1D − 1 [-]
-    gap_error: float  #: bound on the gap's error, ε / f_1D [-]
-
-    @property
-    def sign_resolved(self) -> bool:
-        """Whether the whole interval gap ± gap_error lies on one side of zero."""
-        return abs(self.gap) > self.gap_error
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON form (field names in README, "Certified 3D frequencies")."""
-        return {"mode": self.mode, "f1d_hz": self.f1d_hz, "f3d_hz": self.f3d_hz,
-                "f3d_error_hz": self.f3d_error_hz, "gap": self.gap, "gap_error": self.gap_error,
-                "sign_resolved": self.sign_resolved}
-
-
-def certified_gaps(f1d_hz: NDArray[np.float64],
-                   certified: CertifiedFrequencies) -> tuple[CertifiedGap, ...]:
-    """The gaps f_3D / f_1D − 1 of the first len(certified) modes, with their error bars."""
-    n = len(certified.frequencies_hz)
-    if len(f1d_hz) < n:
-        raise ValueError(f"need {n} 1D frequencies, got {len(f1d_hz)}")
-    out = []
-    for k, (f1, f3, e) in enumerate(zip(f1d_hz[:n], certified.frequencies_hz,
-                                        certified.errors_hz, strict=True)):
-        out.append(CertifiedGap(mode=k + 1, f1d_hz=float(f1), f3d_hz=float(f3),
-                                f3d_error_hz=float(e), gap=float(f3 / f1 - 1.0),
-                                gap_error=float(e / f1)))
-    return tuple(out)
-
-
-@dataclass(frozen=True, kw_only=True)
-class CertifiedComparison:
-    """Certified 3D axial frequencies and their gaps to the rods (compare's and the study's
-    ``certified`` block)."""
-
-    frequencies: CertifiedFrequencies  #: the certified 3D values
-    #: against the converged rod (of a STEP chisel: its own sliced rod)
-    gaps_converged_rod: tuple[CertifiedGap, ...]
-    #: against the paper's 15-element rod; None for a STEP chisel (it has no paper rod)
-    gaps_paper_rod: tuple[CertifiedGap, ...] | None = None
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON form (field names in README, "Certified 3D frequencies")."""
-        paper = None if self.gaps_paper_rod is None else [g.to_dict() for g in
-                                                           self.gaps_paper_rod]
-        return {"frequencies": self.frequencies.to_dict(), "gaps_paper_rod": paper,
-                "gaps_converged_rod": [g.to_dict() for g in self.gaps_converged_rod]}
-
-
-def certified_comparison(p: ChiselParams, *, f1d_converged_hz: NDArray[np.float64],
-                         f1d_paper_hz: NDArray[np.float64] | None = None,
-                         options: CertifyOptions = CertifyOptions(),
-                         cache_dir: Any = None, source: SolidSource | None = None,
-                         estimates_hz: NDArray[np.float64] | None = None
-                         ) -> CertifiedComparison:
-    """:func:`certify_axial` (on ``source``, default the parametric solid of ``p``) and its
-    gaps to the converged rod's frequencies and, if given, the paper rod's."""
-    result = certify_axial(p, options=options, cache_dir=cache_dir, source=source,
-                           estimates_hz=estimates_hz)
-    paper = None if f1d_paper_hz is None else certified_gaps(f1d_paper_hz, result)
-    return CertifiedComparison(frequencies=result, gaps_paper_rod=paper,
-                               gaps_converged_rod=certified_gaps(f1d_converged_hz, result))
+def single_level(source: SolidSource, *, h_mm: float, n_axial: int,
+                 estimates_hz: NDArray[np.float64] | None = None,
+                 cache_dir: Any = None) -> FinestLevel:
+    """One graded curved P2 level of ``source`` at ``h_mm`` [mm] (no error bar)."""
+    options = CertifyOptions(h0_mm=h_mm, n_axial=n_axial)
+    return _level(source, Material.from_params(source.params), h_mm, options, estimates_hz,
+                  cache_dir)[1]

@@ -20,8 +20,9 @@ meets the free lateral face (u ~ r^λ, λ < 1, Williams 1952): both orders then 
 (about 1 measured), which is what the chisel's sweep shows.
 
 Memory. Before each level the DOFs are predicted exactly from the mesh counts
-(:func:`chisel.geometry.refine.predicted_counts`) and the peak memory estimated as :data:`BASE_GB` +
-DOFs × :data:`GB_PER_DOF`; a level above the bound is not started and the sweep reports why.
+(:func:`chisel.geometry.refine.predicted_counts`) and the peak memory estimated by
+:func:`chisel.studies.memory.solve_gb`; a level above the bound is not started and the sweep
+reports why.
 """
 
 from __future__ import annotations
@@ -33,29 +34,19 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
-from chisel.geometry import ChiselParams
 from chisel.geometry.refine import mean_edge_mm, mesh_digest, predicted_dofs, refined
+from chisel.geometry.source import SolidSource
 from chisel.geometry.tetmesh import TetMesh
 from chisel.studies.convergence.richardson import ConvergenceResult, analyse
-from chisel.studies.steps import StepCache, param_subset
+from chisel.studies.memory import SOLVE_BASE_GB, solve_gb
+from chisel.studies.steps import StepCache, source_inputs
 from numpy.typing import NDArray
 
 log = logging.getLogger(__name__)
 
-#: Peak memory per free DOF of assembly + factorization + Lanczos [GB]. Measured
-#: (benchmarks/bench_sweep_memory.py): 1.91 GB at 166k DOF for P1 and for P2 alike, i.e.
-#: 10.6 kB/DOF over a 0.14 GB baseline; the full study's process peaked at 2.26 GB during a
-#: 128k-DOF P2 solve (with the earlier steps' memory). Rounded up, to stop a sweep early.
-GB_PER_DOF = {1: 12e-6, 2: 14e-6}
-BASE_GB = 0.5  #: interpreter, libraries and mesh [GB]
 DEFAULT_MAX_MEMORY_GB = 6.0  #: the per-solve memory bound if none is given [GB]
 CODE = ("chisel.geometry", "chisel.fem3d", "chisel.studies.convergence.richardson",
         "chisel.studies.convergence.nested", "chisel.geometry.refine")  #: step code
-
-
-def memory_estimate_gb(dofs: int, order: int) -> float:
-    """Estimated peak memory of one modal solve with ``dofs`` DOFs of ``order`` [GB]."""
-    return BASE_GB + GB_PER_DOF[order] * dofs
 
 
 @dataclass(frozen=True)
@@ -81,11 +72,11 @@ def check_memory(base: TetMesh, *, order: int, levels: int, max_memory_gb: float
     """How many of ``levels`` fit under ``max_memory_gb``; raises if fewer than two would."""
     fits = 0
     for k in range(levels):
-        if memory_estimate_gb(predicted_dofs(base, k, order), order) > max_memory_gb:
+        if solve_gb(predicted_dofs(base, k, order), order) > max_memory_gb:
             break
         fits += 1
     if fits < 2:
-        need = memory_estimate_gb(predicted_dofs(base, 1, order), order)
+        need = solve_gb(predicted_dofs(base, 1, order), order)
         raise ValueError(
             f"max_memory_gb = {max_memory_gb:g} GB allows {fits} level(s) of the P{order} "
             f"sweep; two are needed (level 1 is estimated at {need:.2f} GB): raise the bound "
@@ -100,7 +91,7 @@ def _stopped(base: TetMesh, *, order: int, fits: int, levels: int, bound: float)
         return ""
     dofs = predicted_dofs(base, fits, order)
     return (f"level {fits} (P{order}, {dofs} DOFs) would need "
-            f"~{memory_estimate_gb(dofs, order):.1f} GB > max_memory_gb = {bound:g} GB; "
+            f"~{solve_gb(dofs, order):.1f} GB > max_memory_gb = {bound:g} GB; "
             "not started")
 
 
@@ -183,9 +174,8 @@ def scaled_discretisation(sweep: ConvergenceResult, h_mm: NDArray[np.float64], *
 
 
 def geometry_sweep(
-    params: ChiselParams,
+    source: SolidSource,
     *,
-    kind: str,
     mesher: str,
     base_h_mm: Sequence[float],
     p2_sweep: ConvergenceResult,
@@ -198,30 +188,27 @@ def geometry_sweep(
 ) -> GeometrySweepResult:
     """P2 on an independent mesh at each of ``base_h_mm``; the faceting part of the error.
 
-    ``solved`` maps :func:`~chisel.geometry.refine.mesh_digest` of meshes already solved with P2 and
-    the same ``n_axial`` (the refinement sweep's base, the comparison's mesh) to their result,
-    which is reused instead of solving the same mesh again. ``rate``: the convergence rate
-    per mode scaling the P2 discretisation error where the P2 sweep observed none.
+    ``solved`` maps :func:`~chisel.geometry.refine.mesh_digest` of meshes already solved with
+    P2 and the same ``n_axial`` (the refinement sweep's base) to their result, which is reused
+    instead of solving the same mesh again. ``rate``: the convergence rate per mode scaling the
+    P2 discretisation error where the P2 sweep observed none.
     """
     from chisel.fem3d.forms import Material
     from chisel.geometry.mesh import mesh_solid
-    from chisel.geometry.solids import variant_profile
 
     sizes = np.sort(np.asarray(base_h_mm, float))[::-1]
-    exact_mm3 = variant_profile(params, kind).volume() * 1e9
-    material = Material.from_params(params)
+    material = Material.from_params(source.params)
     runs, volumes = [], []
     for i, h in enumerate(sizes):
         log.info("geometry sweep %d/%d: h = %g mm", i + 1, len(sizes), h,
                  extra={"progress": ("3D geometry sweep", i, len(sizes))})
-        mesh = mesh_solid(params, h_mm=float(h), kind=kind, mesher=mesher, cache_dir=mesh_cache)
-        volumes.append(mesh.volume_mm3() / exact_mm3 - 1.0)
+        mesh = mesh_solid(source, h_mm=float(h), mesher=mesher, cache_dir=mesh_cache)
+        volumes.append(mesh.volume_mm3() / mesh.info["cad_volume_mm3"] - 1.0)
         known = (solved or {}).get(mesh_digest(mesh))
         if known is not None:
             runs.append(known)
             continue
-        inputs = {"params": param_subset(params), "kind": kind, "mesher": mesher, "h_mm": h,
-                  "n_axial": n_axial}
+        inputs = {**source_inputs(source), "mesher": mesher, "h_mm": h, "n_axial": n_axial}
         runs.append(cache.run(
             "geometry-p2", lambda mesh=mesh: solve_axial(mesh, material, order=2,
                                                           n_axial=n_axial),
@@ -236,9 +223,8 @@ def geometry_sweep(
 
 @dataclass(frozen=True, kw_only=True)
 class Sweep3DOptions:
-    """Settings of ``chisel converge --model 3d`` (and the study's 3D convergence check)."""
+    """Settings of ``chisel converge --model 3d`` (and the study's method checks)."""
 
-    kind: str = "uniform_cylinder"  #: solid variant (geometry.solids.KINDS)
     mesher: str = "pytetwild"  #: "pytetwild" or "gmsh"
     h_mm: float = 16.0  #: base mesh size of the refinement sweep [mm] (pytetwild: ~1800 nodes)
     orders: tuple[int, ...] = (1, 2)  #: element orders
@@ -251,7 +237,7 @@ class Sweep3DOptions:
     def __post_init__(self) -> None:
         from chisel.geometry.mesh import check_request
 
-        check_request(h_mm=self.h_mm, kind=self.kind, mesher=self.mesher)
+        check_request(h_mm=self.h_mm, mesher=self.mesher)
         if not self.orders or any(o not in (1, 2) for o in self.orders):
             raise ValueError(f"orders must be a non-empty subset of (1, 2), got {self.orders}")
         if self.levels < 3 - (1 not in self.orders):
@@ -263,8 +249,9 @@ class Sweep3DOptions:
             raise ValueError(f"base_h_mm must hold sizes > 0 mm, got {self.base_h_mm}")
         if self.base_h_mm and 2 not in self.orders:
             raise ValueError("the geometry sweep (base_h_mm) needs order 2 in orders")
-        if not self.max_memory_gb > BASE_GB:
-            raise ValueError(f"max_memory_gb must be > {BASE_GB} GB, got {self.max_memory_gb}")
+        if not self.max_memory_gb > SOLVE_BASE_GB:
+            raise ValueError(f"max_memory_gb must be > {SOLVE_BASE_GB} GB, got "
+                             f"{self.max_memory_gb}")
 
     def levels_of(self, order: int) -> int:
         """Refinement levels run for ``order``: ``levels`` for P1, one fewer for P2."""
@@ -293,12 +280,9 @@ class Convergence3DResult:
                       "geometry": None if self.geometry is None else self.geometry.to_dict()}
 
 
-def convergence_3d(params: ChiselParams, options: Sweep3DOptions, *, cache: StepCache,
-                   solved: Mapping[str, LevelModes] | None = None) -> Convergence3DResult:
-    """Refinement sweeps of the ``options.kind`` base mesh, then the geometry sweep.
-
-    ``solved``: P2 results of meshes solved elsewhere, by mesh digest (see
-    :func:`geometry_sweep`); the P2 sweep's own base level is added to them.
+def convergence_3d(source: SolidSource, options: Sweep3DOptions, *,
+                   cache: StepCache) -> Convergence3DResult:
+    """Refinement sweeps of ``source``'s base mesh, then the geometry sweep.
 
     Returns
     -------
@@ -307,14 +291,14 @@ def convergence_3d(params: ChiselParams, options: Sweep3DOptions, *, cache: Step
     from chisel.fem3d.forms import Material
     from chisel.geometry.mesh import mesh_solid
 
-    material = Material.from_params(params)
-    base = mesh_solid(params, h_mm=options.h_mm, kind=options.kind, mesher=options.mesher,
+    material = Material.from_params(source.params)
+    base = mesh_solid(source, h_mm=options.h_mm, mesher=options.mesher,
                       cache_dir=options.mesh_cache)
     for order in options.orders:  # fail before any solve if the bound is too tight
         check_memory(base, order=order, levels=options.levels_of(order),
                      max_memory_gb=options.max_memory_gb)
-    inputs = {"params": param_subset(params), "kind": options.kind, "mesher": options.mesher,
-              "h_mm": options.h_mm, "base_mesh": mesh_digest(base)}
+    inputs = {**source_inputs(source), "mesher": options.mesher, "h_mm": options.h_mm,
+              "base_mesh": mesh_digest(base)}
     sweeps: list[ConvergenceResult] = []
     for order in sorted(options.orders):  # P1 first: its observed order extrapolates P2's
         assumed = sweeps[0].observed_order if sweeps else None
@@ -326,13 +310,14 @@ def convergence_3d(params: ChiselParams, options: Sweep3DOptions, *, cache: Step
     if options.base_h_mm:
         p2 = sweeps[-1]
         rate = sweeps[0].observed_order if len(sweeps) > 1 else np.full(p2.n_modes, 4.0)
+        solved = {}
         if max(options.orders) == 2:
-            base_run = LevelModes(dofs=int(p2.dofs[0]), axial_hz=p2.frequencies_hz[0], kinds=())
-            solved = {**(solved or {}), mesh_digest(base): base_run}
-        geometry = geometry_sweep(params, kind=options.kind, mesher=options.mesher,
+            solved[mesh_digest(base)] = LevelModes(dofs=int(p2.dofs[0]),
+                                                   axial_hz=p2.frequencies_hz[0], kinds=())
+        geometry = geometry_sweep(source, mesher=options.mesher,
                                   base_h_mm=options.base_h_mm, p2_sweep=p2,
                                   base_h_mm_of_sweep=options.h_mm, rate=rate,
                                   n_axial=options.n_axial, cache=cache,
                                   mesh_cache=options.mesh_cache, solved=solved)
-    return Convergence3DResult(solid=options.kind, sweeps=tuple(sweeps), geometry=geometry,
+    return Convergence3DResult(solid=source.label, sweeps=tuple(sweeps), geometry=geometry,
                                options=options)

@@ -1,47 +1,44 @@
-r"""Convergence studies: frequency per refinement level, observed order, Richardson extrapolation.
+r"""The one Richardson estimator: observed order, extrapolated value and error bounds.
 
-For a sequence of discretisations refined by a constant ratio r (h_{i+1} = h_i / r) the
-observed order of convergence from the three finest levels is
+A sequence of discretisations with sizes h_0 > h_1 > … (any ratios) and values f_i
+converging as f_i − f ≈ C h_i^p gives, from its three finest levels, the observed order p
+(:func:`observed_order`) and from its two finest the extrapolated value (:func:`extrapolated`)
 
 .. math::
 
-    p = \frac{\ln\left|(f_{n-2} - f_{n-1}) / (f_{n-1} - f_n)\right|}{\ln r}, \qquad
-    f_\infty = f_n + \frac{f_n - f_{n-1}}{r^p - 1}
+    f_\infty = f_n + \frac{f_n - f_{n-1}}{r^p - 1}, \qquad r = h_{n-1} / h_n .
 
-and the error of the extrapolated value :math:`f_\infty` is estimated as the difference between
-the extrapolations from the finest and the next-finest triplet (with three levels only: the
-Richardson correction :math:`|f_\infty - f_n|` itself, an upper bound when the sequence is in its
-asymptotic range; with two levels, where p is assumed to be the theory order, the whole last
-change :math:`|f_n - f_{n-1}|`, which bounds the error for any order ≥ 1). If the differences
-change sign the sequence is not monotone: p is NaN and :math:`f_\infty = f_n` with error
-:math:`|f_n - f_{n-1}|`.
+Two uses of it (the same three functions):
+
+* :func:`analyse` (the rod sequences and the nested 3D refinement; constant ratio r):
+  f∞ with the error of f∞ estimated as the difference between the extrapolations from the
+  finest and the next-finest triplet (with three levels only: the Richardson correction
+  |f∞ − f_n| itself, an upper bound in the asymptotic range; with two levels, where p is
+  assumed to be the theory order, the whole last change |f_n − f_{n−1}|, which bounds the error
+  for any order ≥ 1). If the differences change sign the sequence is not monotone: p is NaN
+  and f∞ = f_n with error |f_n − f_{n−1}|.
+* :mod:`chisel.studies.convergence.certified` (graded levels, ratio √2): a bound on the error of
+  the finest value, S·|f∞ − f_n| with p capped and a safety factor S.
 
 Theory. Linear rod elements and P1 tetrahedra have eigenvalue (and frequency) errors O(h²);
 P2 tetrahedra O(h⁴): for a smooth mode the eigenvalue error of degree-p Lagrange elements is
-O(h^{2p}) (Strang & Fix; Babuška & Osborn), twice the order of the energy-norm error.
-
-The 1D sweep doubles the paper's 4/4/4/3 elements per section; the level where the error
-first falls below :data:`CONVERGED_REL` and the paper's own discretisation error (level 0
-against the extrapolated value) are reported per mode. The 3D sweeps live in
-:mod:`chisel.studies.convergence.nested`.
+O(h^{2p}) (Strang & Fix; Babuška & Osborn), twice the order of the energy-norm error. The
+level where the error first falls below :data:`CONVERGED_REL` is reported per mode.
 """
 
 from __future__ import annotations
 
-import logging
 import math
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from chisel.fem1d import PAPER_ELEMENTS, Rod, chisel_rod, rod_modes
-from chisel.geometry import ChiselParams
-from numpy.typing import NDArray
-
-log = logging.getLogger(__name__)
+from numpy.typing import ArrayLike, NDArray
 
 CONVERGED_REL = 1e-3  #: "converged": |f − f∞| / f∞ below 0.1 %
-ORDER_1D = 2.0  #: linear rod elements: frequency error O(h²)
+#: Orders :func:`analyse` accepts from levels refined by unequal ratios (a sliced rod's longest
+#: elements do not halve exactly): any a sequence can show [-]
+ANALYSE_BRACKET = (1e-3, 50.0)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -130,24 +127,68 @@ class ConvergenceResult:
         return header, rows
 
 
-def observed_order(
-    coarse: NDArray[np.float64], mid: NDArray[np.float64], fine: NDArray[np.float64], ratio: float
-) -> NDArray[np.float64]:
-    """p = ln|(f_c − f_m)/(f_m − f_f)| / ln r per mode; NaN where the sequence is not monotone."""
-    d1, d2 = np.asarray(coarse) - mid, np.asarray(mid) - fine
+def observed_order(h: ArrayLike, f: ArrayLike, *,
+                   bracket: tuple[float, float] | None = None) -> NDArray[np.float64]:
+    r"""The order p of e_i ≈ C h_i^p through the last three levels, per mode [-].
+
+    p solves
+
+    .. math::
+
+        \frac{f_{n-2} - f_{n-1}}{f_{n-1} - f_n}
+          = \frac{h_{n-2}^{p} - h_{n-1}^{p}}{h_{n-1}^{p} - h_n^{p}},
+
+    exactly p = ln|d₁/d₂| / ln r for a constant refinement ratio r, else by bisection on
+    ``bracket`` (needed then). NaN where the sequence is not asymptotic: the two differences
+    vanish or change sign, or the root lies outside ``bracket``.
+
+    ``h`` (n_levels,) [any length unit], ``f`` (n_levels,) or (n_levels, n_modes).
+    """
+    h3 = np.asarray(h, float)[-3:]
+    f3 = np.asarray(f, float)[-3:].reshape(3, -1)
+    d1, d2 = f3[0] - f3[1], f3[1] - f3[2]
+    monotone = d1 * d2 > 0.0
+    r1, r2 = h3[0] / h3[1], h3[1] / h3[2]
+    if math.isclose(r1, r2, rel_tol=1e-12):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            p = np.log(np.abs(d1 / d2)) / math.log(r2)
+        if bracket is not None:
+            monotone &= (p >= bracket[0]) & (p <= bracket[1])
+        return np.where(monotone & np.isfinite(p), p, np.nan)
+    if bracket is None:
+        raise ValueError("observed_order: levels refined by unequal ratios need a bracket")
     with np.errstate(divide="ignore", invalid="ignore"):
-        p = np.log(np.abs(d1 / d2)) / math.log(ratio)
-    return np.where((d1 * d2 > 0.0) & np.isfinite(p), p, np.nan)
+        target = np.where(monotone, d1 / d2, np.nan)
+    return np.array([_bisect_order(h3, t, bracket) for t in target])
 
 
-def richardson(
-    mid: NDArray[np.float64], fine: NDArray[np.float64], order: NDArray[np.float64], ratio: float
-) -> NDArray[np.float64]:
-    """f∞ = f_f + (f_f − f_m)/(r^p − 1); the finest value where p is NaN or ≤ 0."""
-    order = np.asarray(order, float)
+def _difference_ratio(h: NDArray[np.float64], p: float) -> float:
+    a, b, c = h**p
+    return (a - b) / (b - c)
+
+
+def _bisect_order(h: NDArray[np.float64], target: float, bracket: tuple[float, float]) -> float:
+    """The root p in ``bracket`` of (h₀^p − h₁^p)/(h₁^p − h₂^p) = ``target``, or NaN."""
+    lo, hi = bracket
+    g_lo = _difference_ratio(h, lo) - target
+    if not math.isfinite(target) or g_lo * (_difference_ratio(h, hi) - target) > 0:
+        return math.nan
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        g = _difference_ratio(h, mid) - target
+        lo, hi, g_lo = (mid, hi, g) if g * g_lo > 0 else (lo, mid, g_lo)
+    return 0.5 * (lo + hi)
+
+
+def extrapolated(h: ArrayLike, f: ArrayLike, order: ArrayLike) -> NDArray[np.float64]:
+    """Richardson's f∞ = f_n + (f_n − f_{n−1}) / (r^p − 1) from the two finest levels
+    (r = h_{n−1}/h_n, p = ``order`` per mode); the finest value where p is NaN or ≤ 0."""
+    ratio = float(np.asarray(h, float)[-2] / np.asarray(h, float)[-1])
+    f2 = np.asarray(f, float)[-2:].reshape(2, -1)
+    order = np.broadcast_to(np.asarray(order, float), f2[0].shape)
     good = np.isfinite(order) & (order > 0.0)
     safe = np.where(good, order, 1.0)
-    return np.where(good, fine + (fine - mid) / (ratio**safe - 1.0), fine)
+    return np.where(good, f2[1] + (f2[1] - f2[0]) / (ratio**safe - 1.0), f2[1])
 
 
 def analyse(
@@ -172,17 +213,17 @@ def analyse(
     h = np.asarray(h, float)
     if len(f) < 2:
         raise ValueError(f"a convergence analysis needs >= 2 levels, got {len(f)}")
-    ratio = float(h[-2] / h[-1])
     if len(f) >= 3:
-        p = observed_order(f[-3], f[-2], f[-1], ratio)
-        f_inf = richardson(f[-2], f[-1], p, ratio)
+        p = observed_order(h, f, bracket=ANALYSE_BRACKET)
+        f_inf = extrapolated(h, f, p)
     else:
         p = np.full(f.shape[1], np.nan)
         p_assumed = np.full(f.shape[1], theory_order) if assumed_order is None else np.where(
             np.isfinite(assumed_order), assumed_order, theory_order)
-        f_inf = richardson(f[-2], f[-1], p_assumed, ratio)
+        f_inf = extrapolated(h, f, p_assumed)
     if len(f) >= 4:
-        previous = richardson(f[-3], f[-2], observed_order(f[-4], f[-3], f[-2], ratio), ratio)
+        previous = extrapolated(h[:-1], f[:-1],
+                                observed_order(h[:-1], f[:-1], bracket=ANALYSE_BRACKET))
         error = np.abs(f_inf - previous)
     elif len(f) == 3:
         error = np.abs(f_inf - f[-1])
@@ -194,88 +235,3 @@ def analyse(
         frequencies_hz=f, theory_order=theory_order, observed_order=p, extrapolated_hz=f_inf,
         extrapolation_error_hz=error, stopped=stopped, notes=tuple(notes),
     )
-
-
-def convergence_1d(
-    params: ChiselParams,
-    *,
-    levels: int = 7,
-    n_modes: int = 4,
-    base: Sequence[int] = PAPER_ELEMENTS,
-) -> ConvergenceResult:
-    """The rod with ``base`` × 2^k elements per section, k = 0 … levels−1.
-
-    Level 0 is the paper's 15-element rod (for the default ``base``), so
-    ``result.relative_errors[0]`` is the paper's own discretisation error per mode.
-
-    Returns
-    -------
-    ConvergenceResult
-    """
-    if levels < 3:
-        raise ValueError(f"levels must be >= 3 (an observed order needs three), got {levels}")
-    if n_modes < 1:
-        raise ValueError(f"n_modes must be >= 1, got {n_modes}")
-    def rods() -> Iterator[tuple[str, Rod]]:
-        for k in range(levels):
-            counts = [n * 2**k for n in base]
-            yield f"x{2**k} ({sum(counts)} el.)", chisel_rod(params, elements_per_section=counts)
-
-    paper = "/".join(map(str, base))
-    return rod_sequence_convergence(
-        rods(), levels=levels, n_modes=n_modes, option="n_modes",
-        notes=(f"level 0 is the paper's {sum(base)}-element rod ({paper} per section); its "
-               "relative error against the extrapolated value is inside every 1D-vs-3D "
-               "comparison made with it",),
-    )
-
-
-def rod_sequence_convergence(rods: Iterable[tuple[str, Rod]], *, levels: int, n_modes: int,
-                             option: str, notes: tuple[str, ...]) -> ConvergenceResult:
-    """The lowest ``n_modes`` of each (label, rod) of a refinement sequence, coarsest first,
-    analysed by :func:`analyse` (``option`` names ``n_modes`` in the error of a rod too small).
-    """
-    freqs, dofs, hs, labels = [], [], [], []
-    for k, (label, rod) in enumerate(rods):
-        if n_modes > rod.n_dofs:
-            raise ValueError(f"{option} must be <= {rod.n_dofs} (the coarsest rod), got {n_modes}")
-        freqs.append(rod_modes(rod, n_modes).frequencies_hz)
-        dofs.append(rod.n_dofs)
-        hs.append(float(rod.lengths.max()))
-        labels.append(label)
-        log.info("level %d/%d: %d elements", k + 1, levels, len(rod.lengths),
-                 extra={"progress": ("1D convergence", k + 1, levels)})
-    return analyse(model="1d", level_labels=labels, dofs=dofs, h=hs,
-                   frequencies_hz=np.array(freqs), theory_order=ORDER_1D, notes=notes)
-
-
-def error_figure(results: Sequence[ConvergenceResult], *, title: str):
-    """Log-log |f − f∞|/f∞ against DOFs, one line per (sweep, mode), with the theory slope.
-
-    The theory line for DOFs ∝ h^{-d} (d = 1 for the rod, 3 for tets) has slope −p/d.
-    Returns an unsaved matplotlib figure.
-    """
-    import chisel.studies.report.plots  # noqa: F401  (selects the Agg backend)
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(7, 4.8))
-    for res in results:
-        dim = 1.0 if res.model == "1d" else 3.0
-        err = np.abs(res.relative_errors)
-        for k in range(res.n_modes):
-            keep = err[:, k] > 0.0
-            ax.loglog(res.dofs[keep], err[keep, k], "o-", ms=4,
-                      label=f"{res.model} mode {k + 1}")
-        slope = -res.theory_order / dim
-        x = res.dofs.astype(float)
-        y0 = np.nanmax(err[0]) if np.any(err[0] > 0) else 1e-3
-        ax.loglog(x, y0 * (x / x[0]) ** slope, "k--", lw=0.8,
-                  label=f"{res.model}: theory DOFs^{slope:.2g}")
-    ax.axhline(CONVERGED_REL, color="grey", lw=0.8, ls=":", label="0.1 %")
-    ax.set_xlabel("degrees of freedom")
-    ax.set_ylabel("|f − f∞| / f∞")
-    ax.set_title(title, fontsize=10)
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=7, ncol=2)
-    fig.tight_layout()
-    return fig

@@ -9,13 +9,13 @@ report's tables.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from chisel.fem1d import PAPER_ELEMENTS
-from chisel.studies.convergence.richardson import ConvergenceResult, error_figure
+from chisel.studies.convergence.richardson import CONVERGED_REL, ConvergenceResult
 from chisel.studies.report.output import save_figure, write_text
 
 
@@ -52,17 +52,18 @@ class RenderedModes:
 class Figures:
     """The matplotlib figures of a study, relative to the output directory."""
 
-    fig6: str  #: the paper's Fig. 6 reproduced
+    fig6: str | None  #: the paper's Fig. 6 reproduced (None: not for this source)
+    gauge_strain: str  #: the sliced rod's gauge strain after an impact
     convergence_1d: str  #: the 1D sweep's errors
-    convergence_3d: str  #: the 3D sweeps' errors
-    fig6_3d: str | None = None  #: Fig. 6 3D panel: 1D vs 3D gauge strain and spectra
-    area: str | None = None  #: A(z) sliced on a STEP chisel's B-rep (None: not a STEP study)
+    convergence_3d: str | None  #: the certified 3D levels (None: one level, no sequence)
+    fig6_3d: str | None  #: Fig. 6 3D panel: 1D vs 3D gauge strain and spectra (None: none)
+    area: str  #: A(z) sliced on the solid's B-rep
 
     def to_dict(self) -> dict[str, str | None]:
         """JSON form."""
-        return {"fig6": self.fig6, "convergence_1d": self.convergence_1d,
-                "convergence_3d": self.convergence_3d, "fig6_3d": self.fig6_3d,
-                "area": self.area}
+        return {"fig6": self.fig6, "gauge_strain": self.gauge_strain,
+                "convergence_1d": self.convergence_1d, "convergence_3d": self.convergence_3d,
+                "fig6_3d": self.fig6_3d, "area": self.area}
 
 
 def write_renders(renders: Any, out: Path, *, gif: bool) -> RenderedModes:
@@ -92,49 +93,59 @@ def write_renders(renders: Any, out: Path, *, gif: bool) -> RenderedModes:
     return RenderedModes(modes=tuple(rows), gif=animation, vtu=vtu, viewer="viewer.html")
 
 
-def _convergence_figures(conv1d: ConvergenceResult, conv3d: Any, out: Path,
-                         title_1d: str) -> None:
-    save_figure(error_figure([conv1d], title=title_1d), out / "convergence_1d.png", dpi=110)
-    save_figure(error_figure(list(conv3d.sweeps),
-                             title=f"3D ({conv3d.solid}): nested refinement"),
-                out / "convergence_3d.png", dpi=110)
+def write_figures(params: Any, *, paper: Any, conv1d: ConvergenceResult, comparison: Any,
+                  gauge: Any, out: Path) -> Figures:
+    """Every figure of a study, drawn from its typed results.
+
+    ``paper``: a :class:`chisel.studies.paper.PaperResult` (None: no Fig. 6);
+    ``comparison``: a :class:`chisel.studies.comparison.Comparison` (the sliced rod's gauge
+    strain under its damping law, A(z), the certified levels); ``gauge``: the Fig. 6 3D
+    panel's records (None: no 3D panel).
+    """
+    from chisel.fem1d.sliced import sliced_rod
+
+    rod = sliced_rod(comparison.profile, youngs_modulus=params.youngs_modulus_pa,
+                     density=params.density_kg_m3, gauge=comparison.source.gauge_z_mm * 1e-3)
+    save_figure(error_figure([conv1d], title=f"1D rod: {conv1d.level_labels[0]} refined"),
+                out / "convergence_1d.png", dpi=110)
+    certified = comparison.certified
+    if certified is not None:
+        save_figure(certified_figure(certified, title=f"3D ({comparison.source.label}): "
+                                     "certified graded levels"),
+                    out / "convergence_3d.png", dpi=110)
+    return Figures(fig6=None if paper is None else _paper_figure(paper, out),
+                   gauge_strain=_gauge_strain_figure(rod, comparison.damping.law, out),
+                   convergence_1d="convergence_1d.png",
+                   convergence_3d=None if certified is None else "convergence_3d.png",
+                   fig6_3d=None if gauge is None else _gauge_3d_figure(gauge, out),
+                   area=_area_figure(comparison.profile, out))
 
 
-def write_figures(paper: Any, conv1d: ConvergenceResult, conv3d: Any, out: Path) -> Figures:
-    """Fig. 6 of the paper (``paper``: a :class:`chisel.studies.paper.PaperResult`) and the 1D
-    and 3D convergence plots (``conv3d``: a
-    :class:`chisel.studies.convergence.nested.Convergence3DResult`, the analyses its table
-    shows)."""
+def _paper_figure(paper: Any, out: Path) -> str:
+    """Fig. 6 of the paper reproduced."""
     from chisel.studies.paper import PAPER
     from chisel.studies.report.plots import strain_figure
 
     fig6 = strain_figure(paper.fig6, [f"xi = {x}" for x in PAPER["fig6_xi"]],
                          title="Gauge strain after an impact (paper Fig. 6)")
     save_figure(fig6, out / "fig6.png", dpi=110)
-    base = "/".join(str(n) for n in PAPER_ELEMENTS)
-    _convergence_figures(conv1d, conv3d, out, f"1D rod: {base} elements doubled")
-    return Figures(fig6="fig6.png", convergence_1d="convergence_1d.png",
-                   convergence_3d="convergence_3d.png")
+    return "fig6.png"
 
 
-def write_cad_figures(rod: Any, law: Any, conv1d: ConvergenceResult, conv3d: Any,
-                      out: Path) -> Figures:
-    """A STEP chisel's figures: the gauge strain of its rod (``rod``: a
-    :class:`chisel.fem1d.Rod`) after an impact under ``law`` (a
-    :class:`chisel.studies.damping_law.DampingLaw`), and the convergence plots."""
+def _gauge_strain_figure(rod: Any, law: Any, out: Path) -> str:
+    """The gauge strain of ``rod`` (a :class:`chisel.fem1d.Rod`) after an impact under
+    ``law`` (a :class:`chisel.studies.damping_law.DampingLaw`)."""
     from chisel.fem1d import gauge_strain_response
     from chisel.studies.report.plots import strain_figure
 
     response = gauge_strain_response(rod, law.coefficients)
-    fig = strain_figure([response], [f"converged rod, {law.source}"],
-                        title="Gauge strain after an impact (this chisel's rod)")
+    fig = strain_figure([response], [f"sliced rod, {law.source}"],
+                        title="Gauge strain after an impact (the sliced rod)")
     save_figure(fig, out / "gauge_strain.png", dpi=110)
-    _convergence_figures(conv1d, conv3d, out, "1D rod: elements halved")
-    return Figures(fig6="gauge_strain.png", convergence_1d="convergence_1d.png",
-                   convergence_3d="convergence_3d.png")
+    return "gauge_strain.png"
 
 
-def write_area_figure(sliced: Any, out: Path) -> str:
+def _area_figure(sliced: Any, out: Path) -> str:
     """A(z) of a :class:`chisel.geometry.slicing.SlicedProfile`, its sections shaded."""
     import chisel.studies.report.plots  # noqa: F401  (selects the Agg backend)
     import matplotlib.pyplot as plt
@@ -159,14 +170,70 @@ def write_area_figure(sliced: Any, out: Path) -> str:
     return "area.png"
 
 
-def write_gauge_figure(records: Any, out: Path) -> str | None:
-    """The Fig. 6 3D panel of the centred and eccentric records (None: no records)."""
+def _gauge_3d_figure(records: Any, out: Path) -> str:
+    """The Fig. 6 3D panel of the centred and eccentric records."""
     from chisel.studies.report.measurement_figure import measurement_figure
 
-    if not records:
-        return None
     labels = [f"3D quarter bridge, {r.options.eccentric_mm:g} mm eccentric" for r in records]
     fig = measurement_figure(records, labels,
                              title="Gauge strain after an impact: 1D rod vs 3D solid")
     save_figure(fig, out / "fig6_3d.png", dpi=110)
     return "fig6_3d.png"
+
+
+def error_figure(results: Sequence[ConvergenceResult], *, title: str) -> Any:
+    """Log-log |f − f∞|/f∞ against DOFs, one line per (sweep, mode), with the theory slope.
+
+    The theory line for DOFs ∝ h^{-d} (d = 1 for the rod, 3 for tets) has slope −p/d.
+    Returns an unsaved matplotlib figure.
+    """
+    import chisel.studies.report.plots  # noqa: F401  (selects the Agg backend)
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4.8))
+    for res in results:
+        dim = 1.0 if res.model == "1d" else 3.0
+        err = np.abs(res.relative_errors)
+        for k in range(res.n_modes):
+            keep = err[:, k] > 0.0
+            ax.loglog(res.dofs[keep], err[keep, k], "o-", ms=4,
+                      label=f"{res.model} mode {k + 1}")
+        slope = -res.theory_order / dim
+        x = res.dofs.astype(float)
+        y0 = np.nanmax(err[0]) if np.any(err[0] > 0) else 1e-3
+        ax.loglog(x, y0 * (x / x[0]) ** slope, "k--", lw=0.8,
+                  label=f"{res.model}: theory DOFs^{slope:.2g}")
+    ax.axhline(CONVERGED_REL, color="grey", lw=0.8, ls=":", label="0.1 %")
+    ax.set_xlabel("degrees of freedom")
+    ax.set_ylabel("|f − f∞| / f∞")
+    ax.set_title(title, fontsize=10)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    return fig
+
+
+def certified_figure(certified: Any, *, title: str) -> Any:
+    """Each certified level's axial frequencies against the certified value, with the error
+    bar as a band: f_k / f_cert − 1 against DOFs, one line per mode (``certified``: a
+    :class:`chisel.studies.convergence.certified.CertifiedFrequencies`). Unsaved."""
+    import chisel.studies.report.plots  # noqa: F401  (selects the Agg backend)
+    import matplotlib.pyplot as plt
+
+    dofs = np.array([lv.dofs for lv in certified.levels], float)
+    f = np.array([lv.axial_hz for lv in certified.levels])
+    fig, ax = plt.subplots(figsize=(7, 4.8))
+    for k, (fc, eps) in enumerate(zip(certified.frequencies_hz, certified.errors_hz,
+                                      strict=True)):
+        line, = ax.semilogx(dofs, 100 * (f[:, k] / fc - 1.0), "o-", ms=4,
+                            label=f"axial {k + 1}: {fc:.1f} ± {eps:.1f} Hz")
+        ax.fill_between(dofs[-1:] * np.array([0.8, 1.25]), -100 * eps / fc, 100 * eps / fc,
+                        color=line.get_color(), alpha=0.25, lw=0)
+    ax.axhline(0.0, color="grey", lw=0.8)
+    ax.set_xlabel("degrees of freedom")
+    ax.set_ylabel("f / f_certified − 1 [%]")
+    ax.set_title(title, fontsize=10)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig

@@ -1,8 +1,11 @@
 """The study's report as markdown, from the typed :class:`~chisel.studies.study.StudyResult`.
 
-Every number goes through :func:`num`, :func:`pct` or :func:`sci`, so what a reader sees is a
-value of ``results.json`` (the same result's ``to_dict()``) printed to a stated precision; a
-missing or non-finite value prints as "n/a".
+One report for every source: a section appears when the source supports what it shows, and the
+last section lists what was not run and why (the source's ``limits``). It states its
+conclusions in words first, then the tables, each once. Every number goes through
+:func:`num`, :func:`pct` or :func:`sci`, so what a reader sees is a value of ``results.json``
+(the same result's ``to_dict()``) printed to a stated precision; a missing or non-finite value
+prints as "n/a".
 """
 
 from __future__ import annotations
@@ -11,13 +14,12 @@ import math
 from collections.abc import Sequence
 from typing import Any
 
-import numpy as np
-from chisel.fem1d import PAPER_ELEMENTS
-from chisel.geometry import ChiselParams
+from chisel.studies.comparison import RodName
 from chisel.studies.convergence.richardson import CONVERGED_REL, ConvergenceResult
 from chisel.studies.paper import PAPER, discrepancies, rel
 
-PAPER_ROD_ELEMENTS = sum(PAPER_ELEMENTS)  #: elements of the paper's rod
+ROD_TITLES = {RodName.PAPER: "paper's 15-element rod", RodName.NOMINAL: "converged nominal rod",
+              RodName.SLICED: "sliced rod"}  #: the rods as the report names them
 
 
 def _missing(value: Any) -> bool:
@@ -40,40 +42,121 @@ def sci(value: Any) -> str:
     return "n/a" if _missing(value) else f"{float(value):.3g}"
 
 
-def table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+def table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
     """A markdown table."""
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(map(str, r)) + " |" for r in rows]
     return "\n".join(lines)
 
 
+def _rods(c: Any) -> list[RodName]:
+    return [r for r in RodName if c.rods[r] is not None]
+
+
+def _f3d(a: Any) -> str:
+    return num(a.f3d_hz) if a.f3d_error_hz is None else f"{num(a.f3d_hz)} ± {num(a.f3d_error_hz)}"
+
+
+def _gap(a: Any, rod: RodName) -> str:
+    error = a.gap_error(rod)
+    return pct(a.gap(rod), 3) + ("" if error is None else f" ± {pct(error, 3, signed=False)}")
+
+
+def _findings(r: Any) -> list[str]:
+    """The conclusions in words, before any table."""
+    c = r.compare
+    cert = c.certified
+    three_d = ("3D values (one level, no error bar)" if cert is None else
+               "certified 3D values (error bars at most "
+               f"{pct(max(cert.relative_errors), 3, signed=False)}; {cert.stop_reason}, request "
+               f"{pct(cert.rtol, 3, signed=False)})")
+    out = [f"- The {three_d}: " + ", ".join(f"mode {a.mode} {_f3d(a)} Hz" for a in c.axial) + "."]
+    sliced = max(c.axial, key=lambda a: abs(a.gap(RodName.SLICED)))
+    out.append("- The sliced rod (this solid's own areas, 1 mm elements) is within "
+               f"{pct(abs(sliced.gap(RodName.SLICED)), 2, signed=False)} of 3D (mode "
+               f"{sliced.mode}): what a rod cannot see (lateral inertia, the clamp, the stress "
+               "flow round the steps).")
+    split = c.gap_split()
+    if split is not None:
+        worst = max(c.axial, key=lambda a: abs(a.gap(RodName.PAPER)))
+        k = worst.mode - 1
+        parts = ", ".join(f"{t.what} {pct(t.rel[k], 2)}" for t in split)
+        out.append(f"- The paper's 15-element rod is {pct(worst.gap(RodName.PAPER), 2)} off 3D "
+                   f"on mode {worst.mode}. Step by step: {parts}.")
+    if c.areas is not None:
+        a = c.areas
+        big = max(a.effects, key=lambda e: abs(e.rel_change[0]))
+        out.append(f"- Of the area assumptions, the {big.section.replace('_', ' ')}'s "
+                   f"({big.assumption}) moves mode 1 most: {pct(big.rel_change[0], 2)}. The "
+                   f"grooves remove {pct(a.shank.real_mean_reduction, 1, signed=False)} of the "
+                   "upper shank's area, not the "
+                   f"{pct(a.shank.assumed_reduction, 0, signed=False)} assumed.")
+    return ["## What it finds", "\n".join(out)]
+
+
+def parameters_table(params: Any, *, step: bool) -> tuple[str, str]:
+    """(a sentence, the parameter table): those that differ from the default first; of a
+    STEP solid only the material and the gauge (its dimensions come from the file)."""
+    from chisel.geometry import parameter_table
+
+    rows = parameter_table(params)
+    if step:
+        rows = [x for x in rows if x["name"] in USED_BY_STEP]
+    changed = [x for x in rows if x["value"] != x["default"]]
+    lines = [[x["name"], f"{x['value']:g}", f"{x['default']:g}", x["unit"],
+              "changed" if x in changed else ""] for x in changed + [
+                  x for x in rows if x not in changed]]
+    intro = ("The paper's default chisel." if not changed else
+             f"Not the paper's default chisel: {len(changed)} parameter(s) changed.")
+    return intro, table(["parameter", "value", "default", "unit", ""], lines)
+
+
+def _solid_section(r: Any) -> list[str]:
+    c, s = r.compare, r.source
+    intro, params = parameters_table(r.meta.params, step=s.step is not None)
+    if s.step is not None:
+        st = s.step
+        intro = (f"Read from STEP: `{st['file']}`, units {st['units']}, axis {st['axis']}, "
+                 f"clamped at the end face of {st['clamp_end']} area; every dimension comes from "
+                 "the file.")
+    sections = [[x.name, num(1e3 * x.z_bottom_m, 3), num(1e3 * x.z_top_m, 3),
+                 "constant" if x.constant else "varying", num(1e6 * x.area_min_m2, 3),
+                 num(1e6 * x.area_max_m2, 3), num(1e6 * x.mean_area_m2, 3)]
+                for x in c.profile.sections]
+    rod = c.rods[RodName.SLICED]
+    return ["## The chisel", f"{intro} Length {num(s.length_mm, 3)} mm, the gauge "
+            f"{num(s.gauge_z_mm, 3)} mm above the clamp face; mass "
+            f"{sci(c.cad_mass_kg)} kg (B-rep), {sci(rod.mass_kg)} kg (sliced rod).", params,
+            f"Sections found on A(z) ({c.profile.samples} slices of the B-rep, "
+            f"{len(c.profile.jumps_m)} area jumps):",
+            table(["section", "z min [mm]", "z max [mm]", "area", "A min [mm²]", "A max [mm²]",
+                   "A mean [mm²]"], sections),
+            f"![A(z) sliced on the B-rep]({r.figures.area})"]
+
+
+#: The parameters a STEP solid uses (its dimensions come from the file).
+USED_BY_STEP = ("youngs_modulus_pa", "density_kg_m3", "poisson_ratio", "gauge_from_impact_mm")
+
+
 def solve_sentence(c: Any) -> str:
     """How the 3D modes of a comparison ``c`` were found (mesh, cutoff, inertia count)."""
     m = c.mesh
-    return (f"3D: P{m.order} tetrahedra, {m.nodes} nodes, {m.dofs} DOFs, mesh size "
-            f"{num(m.h_mm)} mm; every mode below {num(c.cutoff_hz, 0)} Hz was found "
-            f"({c.modes_below_cutoff} modes, checked by the inertia count), and the axial ones "
-            "picked by their axial kinetic energy.")
+    return (f"3D: graded curved P{m.order} tetrahedra, finest level h = {num(m.h_mm, 2)} mm, "
+            f"{m.nodes} nodes, {m.dofs} DOFs; every mode below {num(c.cutoff_hz, 0)} Hz was "
+            f"found ({c.modes_below_cutoff} modes, checked by the inertia count), and the axial "
+            "ones picked by their axial kinetic energy.")
 
 
 def _comparison_section(r: Any) -> list[str]:
-    c, t1 = r.compare, PAPER["table1_hz"]
-    rows = [[a.mode, num(t1[i], 0), num(a.f1d_hz), num(a.f1d_fine_hz), num(a.f3d_hz),
-             pct(a.rel_diff), pct(a.rel_diff_fine), num(a.mac, 4), a.mode_index_3d]
-            for i, a in enumerate(c.axial)]
-    worst = max(c.axial, key=lambda a: abs(a.rel_diff))
-    fine = max(c.axial, key=lambda a: abs(a.rel_diff_fine))
-    return [
-        "## How close is the 1D model to 3D?",
-        solve_sentence(c),
-        table(["mode", "paper Table 1 [Hz]", "1D, paper's rod [Hz]", "1D converged [Hz]",
-               "3D [Hz]", "3D vs paper's rod", "3D vs converged 1D", "MAC", "3D mode no."],
-              rows),
-        f"The paper's rod differs from 3D by up to {pct(worst.rel_diff)} (mode "
-        f"{worst.mode}); a converged rod with the same areas by at most "
-        f"{pct(fine.rel_diff_fine)} (mode {fine.mode}). MAC compares the rod's shape "
-        "with the cross-section-averaged 3D axial displacement.",
-    ]
+    c = r.compare
+    rods = _rods(c)
+    header = ["mode", "3D [Hz]", *[f"{ROD_TITLES[x]} [Hz]" for x in rods],
+              *[f"3D vs {ROD_TITLES[x]}" for x in rods], "MAC", "3D mode no."]
+    rows = [[a.mode, _f3d(a), *[num(a.rods_hz[x]) for x in rods],
+             *[_gap(a, x) for x in rods], num(a.mac, 4), a.mode_index_3d] for a in c.axial]
+    return ["## How close is each rod to 3D?", solve_sentence(c), table(header, rows),
+            "MAC compares the sliced rod's shape with the cross-section-averaged 3D axial "
+            "displacement; a gap's bound is the 3D error bar over the rod's frequency."]
 
 
 def _why_section(r: Any) -> list[str]:
@@ -82,153 +165,128 @@ def _why_section(r: Any) -> list[str]:
     disc = [[k + 1, num(conv.frequencies_hz[0, k]), num(conv.extrapolated_hz[k], 2),
              pct(conv.relative_errors[0, k]), labels[k] or "not reached"]
             for k in range(conv.n_modes)]
-    aa = r.compare.area_assumptions
-    cases = [[case.measured_sections, case.paper_assumption]
-             + [pct(x, 3) for x in aa.rel_diff_vs_nominal(case)] for case in aa.cases]
-    modes = [f"mode {k + 1}" for k in range(len(aa.gap_rel))]
-    out = [
-        "## Why they differ",
-        f"**Discretisation of the paper's rod.** The {PAPER_ROD_ELEMENTS}-element rod's error "
-        "against the converged (Richardson-extrapolated) rod, and the level where the error "
-        f"first falls below {pct(CONVERGED_REL, 1, signed=False)}:",
-        table(["mode", f"{PAPER_ROD_ELEMENTS} elements [Hz]", "converged [Hz]", "error",
-               "converged at"], disc),
-        "**Area assumptions.** The converged rod with each section's areas taken from the CAD "
-        "solid instead of the paper's assumptions (change of frequency; the 1D-3D gap of the "
-        "converged nominal rod is " + ", ".join(pct(g) for g in aa.gap_rel) + "):",
-        table(["measured", "paper's assumption", *modes], cases),
-    ]
-    budget = r.compare.error_budget
-    if budget:
-        out += ["**Error budget** (3D against the exact rod on simpler solids):",
-                table(["solid", *modes], [[b.solid] + [pct(x) for x in b.rel_diff]
-                                          for b in budget])]
+    out = ["## Why they differ",
+           f"**Discretisation** ({conv.level_labels[0]} refined): the coarsest rod's error "
+           "against the converged (Richardson-extrapolated) rod, and the level where the error "
+           f"first falls below {pct(CONVERGED_REL, 1, signed=False)}:",
+           table(["mode", f"{conv.level_labels[0]} [Hz]", "converged [Hz]", "error",
+                  "converged at"], disc), f"![1D convergence]({r.figures.convergence_1d})"]
+    c = r.compare
+    if c.areas is not None:
+        a = c.areas
+        modes = [f"mode {k + 1}" for k in range(len(a.f1d_nominal_hz))]
+        rows = [[e.section, e.assumption, *[pct(x, 3) for x in e.rel_change],
+                 *[num(x, 2) for x in e.share_of_gap or ()]] for e in (*a.effects, a.together)]
+        out += ["**Area assumptions** (the converged rod with each section's areas sliced on "
+                "the solid instead of the paper's assumption; change of frequency and share of "
+                "the nominal rod's gap to 3D):",
+                table(["sliced", "paper's assumption", *modes, *[f"share {m}" for m in modes]],
+                      rows),
+                "Interaction (all − sum of the sections): "
+                + ", ".join(pct(x, 4) for x in a.interaction_rel) + "; what the areas leave "
+                "(3D / sliced rod − 1): " + ", ".join(pct(x, 3) for x in a.remainder_rel or ())
+                + "."]
+    if c.error_budget is not None:
+        rows = [[b.solid, *[pct(x, 3) for x in b.rel_diff], *[pct(x, 3) for x in b.increment]]
+                for b in c.error_budget]
+        n = len(c.error_budget[0].rel_diff)
+        out += ["**Error budget** (3D against the exact rod of solids of growing complexity; "
+                "increment over the simpler solid):",
+                table(["solid", *[f"3D/1D − 1, mode {k + 1}" for k in range(n)],
+                       *[f"increment, mode {k + 1}" for k in range(n)]], rows)]
     return out
 
 
-def _sweep_table(s: ConvergenceResult) -> str:
-    modes = range(s.n_modes)
-    err = s.relative_errors
-    header = ["level", "DOFs"] + [f"mode {k + 1} [Hz]" for k in modes]
-    rows = [[lab, int(s.dofs[i])] + [f"{num(s.frequencies_hz[i, k])} ({pct(err[i, k], 3)})"
-                                     for k in modes]
-            for i, lab in enumerate(s.level_labels)]
-    rows.append(["observed order", f"theory {num(s.theory_order, 0)}"]
-                + [num(s.observed_order[k], 2) for k in modes])
-    rows.append(["extrapolated", ""] + [f"{num(s.extrapolated_hz[k], 1)} ± "
-                                        f"{sci(s.extrapolation_error_hz[k])}" for k in modes])
-    rows.append([f"first below {pct(CONVERGED_REL, 1, signed=False)}", ""]
-                + [lab or "not reached" for lab in s.first_converged_labels])
-    return table(header, rows)
-
-
-def _geometry_table(g: Any) -> str:
-    rows = [[num(h), int(d), pct(v, 3)] + [f"{num(f)} ({pct(a, 3)} / {pct(b, 3)})"
-                                           for f, a, b in zip(fr, da, gb, strict=True)]
-            for h, d, v, fr, da, gb in zip(g.h_mm, g.dofs, g.volume_rel_error,
-                                           g.frequencies_hz, g.discretisation_rel,
-                                           g.geometry_rel, strict=True)]
-    return table(["base h [mm]", "DOFs", "volume error",
-                  *[f"mode {k + 1}: f (discretisation / geometry)"
-                    for k in range(np.shape(g.frequencies_hz)[1])]], rows)
-
-
-def _convergence_section(r: Any) -> list[str]:
-    c3 = r.convergence_3d
-    out = ["## How converged are the 3D numbers?",
-           f"Discretisation error: nested uniform refinement of one base mesh of the "
-           f"{c3.solid} (the faceted surface is fixed, h halves per level). Theory for a "
-           "smooth mode: P1 eigenvalue errors O(h^2), P2 O(h^4). A clamp where the fixed face "
-           "meets a free face is singular when the Poisson ratio is above zero, and both "
-           "orders then fall towards about one.",
-           f"![3D convergence]({r.figures.convergence_3d})"]
-    for s in c3.sweeps:
-        out += [f"**{s.model}**", _sweep_table(s)]
-        if s.stopped:
-            out.append(f"Sweep stopped: {s.stopped}.")
-    if c3.geometry is not None:
-        out += ["Geometry (faceting) error: independent meshes per base size, P2; the "
-                "discretisation part is scaled from the refinement sweep and removed, the rest "
-                "is relative to the finest mesh:", _geometry_table(c3.geometry)]
-    out += _certified_lines(getattr(r, "certified", None))
-    out.append(f"![1D convergence]({r.figures.convergence_1d})")
-    return out
-
-
-def _certified_lines(c: Any) -> list[str]:
-    """The certified 3D frequencies and their gaps with error bars (none if not run): to both
-    rods, or, on a STEP chisel (no paper rod), to its own sliced rod."""
+def _certified_section(r: Any) -> list[str]:
+    c = r.compare.certified
     if c is None:
-        return []
-    f = c.frequencies
+        return ["## How exact are the 3D numbers?",
+                "One graded level, no error bar (the study was run without certification)."]
     levels = table(["level", "h [mm]", "DOFs", "volume error",
-                    *[f"axial {k + 1} [Hz]" for k in range(len(f.frequencies_hz))]],
+                    *[f"axial {k + 1} [Hz]" for k in range(len(c.frequencies_hz))]],
                    [[i + 1, num(lv.h_mm, 2), lv.dofs, sci(lv.volume_rel_error),
-                     *[num(x, 2) for x in lv.axial_hz]] for i, lv in enumerate(f.levels)])
-    rods = [("3D/converged rod - 1", c.gaps_converged_rod)] if c.gaps_paper_rod is None else [
-        ("3D/paper rod - 1", c.gaps_paper_rod), ("3D/converged rod - 1", c.gaps_converged_rod)]
-    rows = [[k + 1, f"{num(f3, 1)} ± {num(e, 1)}", pct(e / f3, 3, signed=False), num(q, 2),
-             *[x for _, gaps in rods for x in (
-                 f"{pct(gaps[k].gap, 3)} ± {pct(gaps[k].gap_error, 3, signed=False)}",
-                 "yes" if gaps[k].sign_resolved else "NO")]]
-            for k, (f3, e, q) in enumerate(zip(f.frequencies_hz, f.errors_hz, f.orders,
-                                               strict=True))]
-    return ["### Certified 3D frequencies",
-            "Graded, curved (isoparametric P2), deterministic gmsh meshes of the same solid, "
-            "refined by 1/sqrt(2) in h; the error bar is twice the Richardson estimate from "
-            f"the last three levels with the observed order capped at 2 ({f.stop_reason}, "
-            f"request {pct(f.rtol, 3, signed=False)}).", levels,
-            table(["mode", "3D [Hz]", "error bar", "order (h)",
-                   *[x for name, _ in rods for x in (name, "sign resolved")]], rows)]
+                     *[num(x, 2) for x in lv.axial_hz]] for i, lv in enumerate(c.levels)])
+    rows = [[k + 1, f"{num(f, 2)} ± {num(e, 2)}", pct(e / f, 3, signed=False), num(q, 2),
+             "yes" if a else "no"]
+            for k, (f, e, q, a) in enumerate(zip(c.frequencies_hz, c.errors_hz, c.orders,
+                                                 c.asymptotic, strict=True))]
+    out = ["## How exact are the 3D numbers?",
+           "Graded, curved (isoparametric P2), deterministic gmsh meshes of the solid, refined "
+           "by 1/sqrt(2) in h; each error bar is twice the Richardson estimate from the last "
+           f"three levels with the observed order capped at 2 ({c.stop_reason}, request "
+           f"{pct(c.rtol, 3, signed=False)}).", levels,
+           table(["mode", "3D [Hz]", "error bar", "observed order (h)", "asymptotic"], rows),
+           f"![3D convergence]({r.figures.convergence_3d})"]
+    return out + _method_checks(r)
+
+
+def _method_checks(r: Any) -> list[str]:
+    """The nested refinement and the faceting sweep, each value's distance to the certified
+    value in error bars (a method check, not a 3D answer)."""
+    m, c = r.method_checks, r.compare.certified
+    if m is None:
+        return []
+    out = ["**Method checks** (not 3D answers: a pytetwild mesh's faceted surface stays fixed "
+           "under nested refinement, so its extrapolation is that faceted solid's):"]
+    for s in m.sweeps:
+        dist = [(f - fc) / e for f, fc, e in zip(s.extrapolated_hz, c.frequencies_hz,
+                                                 c.errors_hz, strict=False)]
+        out.append(f"{s.model}: extrapolated " + ", ".join(
+            f"{num(f)} ± {sci(e)} Hz" for f, e in zip(s.extrapolated_hz,
+                                                      s.extrapolation_error_hz, strict=True))
+            + "; distance to the certified values " + ", ".join(f"{num(d, 1)} ε" for d in dist)
+            + ".")
+    return out
 
 
 def _damping_section(r: Any) -> list[str]:
-    rows = [[d.mode, num(d.xi_1d, 4), num(d.xi_3d, 4), num(d.xi_3d_projected, 4),
-             num(d.damped_f1d_hz), num(d.damped_f3d_hz)] for d in r.compare.damping.rows]
-    law = r.compare.damping_law
-    return ["## What the damping does",
-            f"The Rayleigh law alpha = {num(law.coefficients.alpha, 1)} 1/s and beta = "
-            f"{sci(law.coefficients.beta)} s ({law.source}) gives each mode "
-            "its own damping ratio xi = alpha/(2 omega) + beta omega/2; the 3D check projects "
-            "C = alpha M + beta K on the 3D mode.",
-            table(["mode", "xi (1D)", "xi (3D)", "xi (3D, projected C)", "damped f 1D [Hz]",
-                   "damped f 3D [Hz]"], rows),
-            f"![Fig. 6]({r.figures.fig6})", *_gauge_3d_lines(r)]
+    d = r.compare.damping
+    rows = [[x.mode, num(x.xi_1d, 4), num(x.xi_3d, 4), num(x.xi_3d_projected, 4),
+             num(x.damped_f1d_hz), num(x.damped_f3d_hz)] for x in d.rows]
+    law = d.law
+    out = ["## What the damping does",
+           f"The Rayleigh law alpha = {num(law.coefficients.alpha, 1)} 1/s and beta = "
+           f"{sci(law.coefficients.beta)} s ({law.source}) gives each mode its own damping "
+           "ratio xi = alpha/(2 omega) + beta omega/2; the 3D check projects C = alpha M + "
+           "beta K on the 3D mode.",
+           table(["mode", "xi (sliced rod)", "xi (3D)", "xi (3D, projected C)",
+                  "damped f 1D [Hz]", "damped f 3D [Hz]"], rows),
+           f"![the sliced rod's gauge strain]({r.figures.gauge_strain})"]
+    if r.figures.fig6 is not None:
+        out.append(f"![Fig. 6]({r.figures.fig6})")
+    return out + _gauge_3d_lines(r)
 
 
 def _gauge_3d_lines(r: Any) -> list[str]:
     """The Fig. 6 3D panel and its numbers (none when the study made no 3D gauge record)."""
-    if not r.gauge_3d or r.figures.fig6_3d is None:
+    if not r.gauge_3d:
         return []
     centred, eccentric = r.gauge_3d[0], r.gauge_3d[-1]
     length, width = centred.options.gauge_mm
     return [f"The gauge simulated in 3D (quarter bridge, {num(length, 1)} x {num(width, 1)} mm "
             f"foil on the +y flat, every 3D mode below {num(centred.options.cutoff_hz, 0)} Hz, "
-            "the same pulse "
-            f"and damping for the rod): peak strain {sci(centred.strain_peak)} centred "
-            f"against the rod's {sci(centred.strain_1d_peak)}; a "
+            f"the same pulse and damping for the rod): peak strain {sci(centred.strain_peak)} "
+            f"centred against the rod's {sci(centred.strain_1d_peak)}; a "
             f"{num(eccentric.options.eccentric_mm, 1)} mm eccentric blow puts up to "
             f"{pct(eccentric.bending_share, 1, signed=False)} of the largest axial amplitude "
             "into a bending mode at the gauge (labelled B + mode number in the spectrum).",
             f"![Fig. 6, 3D]({r.figures.fig6_3d})"]
 
 
-def _chisel_section(r: Any) -> list[str]:
-    """The chisel's parameters, those that differ from the default first."""
-    from chisel.geometry import parameter_table
-
-    rows = parameter_table(r.meta.params)
-    changed = [x for x in rows if x["value"] != x["default"]]
-    lines = [[x["name"], f"{x['value']:g}", f"{x['default']:g}", x["unit"],
-              "changed" if x in changed else ""] for x in changed + [
-                  x for x in rows if x not in changed]]
-    intro = ("The paper's default chisel." if not changed else
-             f"Not the paper's default chisel: {len(changed)} parameter(s) changed.")
-    return ["## The chisel", intro, table(["parameter", "value", "default", "unit", ""], lines)]
-
-
-def _paper_section(r: Any) -> list[str]:
+def paper_section(r: Any) -> list[str]:
+    """The paper reproduced beside this chisel's rod, or (no paper rod) the sliced rod beside
+    the paper's Table 1, a design comparison."""
     p = r.paper
+    if p is None:
+        rows = [[x.mode, num(x.f1d_hz), num(x.paper_hz, 0), pct(x.rel_diff)]
+                for x in r.beside_paper]
+        return ["## This chisel beside the paper's",
+                "This chisel is not the paper's: the columns compare its sliced rod with the "
+                "paper's Table 1, so their differences are the design change, not errors of the "
+                "model.", table(["mode", "this chisel's rod [Hz]", "paper Table 1 [Hz]",
+                                 "this chisel vs the paper's"], rows)]
+    from chisel.geometry import ChiselParams
+
     t1 = [[i + 1, num(f), num(theirs, 0), pct(rel(f, theirs))]
           for i, (f, theirs) in enumerate(zip(p.frequencies_hz, PAPER["table1_hz"],
                                               strict=True))]
@@ -243,8 +301,7 @@ def _paper_section(r: Any) -> list[str]:
          "chisel, so their differences are the design change, not errors of the model."],
         "this chisel vs the paper's"))
     return [title, *note,
-            table(["mode", f"our {PAPER_ROD_ELEMENTS}-element rod [Hz]", "paper [Hz]",
-                   diff], t1),
+            table(["mode", "our 15-element rod [Hz]", "paper [Hz]", diff], t1),
             table(["mode", "xi", "damped, ours [Hz]", "paper Table 4 [Hz]",
                    "xi implied by the paper"], t4),
             "Discrepancies found:", "\n".join(f"- {d}" for d in discrepancies(p))]
@@ -260,14 +317,22 @@ def _renders_section(r: Any) -> list[str]:
     return out
 
 
+def _limits_section(r: Any) -> list[str]:
+    if not r.source.limits:
+        return []
+    return ["## Not run for this solid",
+            "\n".join(f"- **{x.capability}**: {x.why}." for x in r.source.limits)]
+
+
 def render_markdown(result: Any) -> str:
-    """The whole report from a :class:`~chisel.studies.study.StudyResult`."""
-    meta = result.meta
-    head = ["# Chisel study: the paper's 1D rod against the 3D solid",
+    """The whole report of a :class:`~chisel.studies.study.StudyResult`."""
+    meta, label = result.meta, result.source.label
+    head = [f"# Chisel study of {label}: its 1D rods against its 3D solid",
             f"{'Quick' if meta.options.quick else 'Full'} study; computed in "
             f"{num(meta.seconds, 0)} s (cached steps loaded: "
             f"{', '.join(meta.steps_loaded) or 'none'})."]
-    parts = (head + _chisel_section(result) + _comparison_section(result) + _why_section(result)
-             + _convergence_section(result) + _damping_section(result)
-             + _renders_section(result) + _paper_section(result))
+    parts = (head + _findings(result) + _solid_section(result) + _comparison_section(result)
+             + _why_section(result) + _certified_section(result) + _damping_section(result)
+             + _renders_section(result) + paper_section(result) + _limits_section(result))
     return "\n\n".join(parts) + "\n"
+

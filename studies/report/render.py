@@ -77,10 +77,13 @@ class RenderSet:
 
 
 def pick_modes(mesh: TetMesh, axial: Any, *, n_axial: int, n_bending: int) -> RenderSet:
-    """Every mode of ``axial`` (a :class:`chisel.fem3d.axial.AxialModes`) on ``mesh``, with
-    its first ``n_axial`` axial and ``n_bending`` bending modes picked to draw."""
+    """Every mode of ``axial`` (a :class:`chisel.fem3d.axial.AxialModes`) on ``mesh`` (its
+    corners, if quadratic), with its first ``n_axial`` axial and ``n_bending`` bending modes
+    picked to draw."""
+    from chisel.geometry.graded_mesh import corner_mesh
+
     bending = [k for k, kind in enumerate(axial.kinds) if kind == "bending"][:n_bending]
-    return RenderSet(modes=mode_set(mesh, axial),
+    return RenderSet(modes=mode_set(corner_mesh(mesh), axial),
                      picked=tuple(sorted(list(axial.axial[:n_axial]) + bending)))
 
 

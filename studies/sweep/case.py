@@ -6,15 +6,12 @@ For chisel ``p`` and solid ``kind`` the case computes
   converged rod (:func:`chisel.fem1d.converged_rod`: elements of at most
   :data:`chisel.fem1d.FINE_ELEMENT_LENGTH`), each with its first ``n_axial`` frequencies, by
   :func:`chisel.fem1d.rod_modes`;
-* the mass ρ ∫A(z) dz of the solid's exact area law;
-* with 3D, the first ``n_axial`` axial modes on P``order`` tetrahedra
-  (:func:`chisel.fem3d.find_axial_modes`, the inertia count proving none was missed), the gaps
-  f_15 / f_3D − 1 and f_conv / f_3D − 1, and each axial mode's nearest non-axial neighbour
-  (kind, frequency and gap f_nb / f_ax − 1);
-* the error estimate of each 3D frequency, |f_P2 − f_P1| on the same mesh: conforming
-  eigenvalues converge from above and the P1 space lies inside the P2 one, so this bounds the
-  P2 error whenever P2's error is at most half of P1's (both converge at about order 1 on the
-  chisel, with P1's constant several times larger);
+* the mass ρ ∫A(z) dz of the solid's nominal area law;
+* with 3D, the first ``n_axial`` axial frequencies certified on graded curved P2 levels
+  (:func:`chisel.studies.convergence.certified.certify_axial`, from ``h_mm`` until every error
+  bar is below ``rtol``; the inertia count proving no mode was missed on each level), their
+  error bars, the gaps f_15 / f_3D − 1 and f_conv / f_3D − 1, and each axial mode's nearest
+  non-axial neighbour on the finest level (kind, frequency and gap f_nb / f_ax − 1);
 * the damping ratios ξ = α/2ω + βω/2 of every model's axial modes under the given Rayleigh law
   (:class:`chisel.damping.RayleighCoefficients`).
 
@@ -35,17 +32,9 @@ from typing import Any
 
 import numpy as np
 from chisel.damping import RayleighCoefficients
-from chisel.fem1d import (
-    FINE_ELEMENT_LENGTH,
-    PAPER_ELEMENTS,
-    Rod,
-    chisel_rod,
-    converged_rod,
-    elements_for,
-    rod_from_profile,
-    rod_modes,
-)
-from chisel.geometry import ChiselParams, si, variant_profile, variant_sections
+from chisel.fem1d import Rod, rod_modes
+from chisel.fem1d.rods import nominal_rod, paper_rod
+from chisel.geometry import ChiselParams, variant_profile
 from chisel.studies.steps import step_key
 
 UNDAMPED = RayleighCoefficients(0.0, 0.0)  #: α = β = 0
@@ -60,8 +49,8 @@ class CaseOptions:
 
     n_axial: int = 4  #: axial modes per model
     run_3d: bool = False  #: also solve the 3D model
-    h_mm: float = 4.0  #: 3D mesh size [mm]
-    order: int = 2  #: 3D element order
+    h_mm: float = 12.0  #: 3D: the coarsest certified level [mm]
+    rtol: float = 1e-2  #: 3D: the certified sequence's request [-]
     damping: RayleighCoefficients = UNDAMPED  #: the Rayleigh law for the damping ratios
     cache_dir: str | None = None  #: mesh cache (default: ``$CHISEL_CACHE``); not in the key
 
@@ -70,7 +59,7 @@ class CaseOptions:
         out = {"n_axial": self.n_axial, "run_3d": self.run_3d,
                "damping": [self.damping.alpha, self.damping.beta]}
         if self.run_3d:
-            out.update(h_mm=self.h_mm, order=self.order)
+            out.update(h_mm=self.h_mm, rtol=self.rtol)
         return out
 
 
@@ -107,7 +96,7 @@ class CaseResult:
     xi_1d: tuple[float, ...] = ()  #: Rayleigh ξ of the converged rod's modes
     dofs_3d: int = 0  #: free DOFs of the 3D model (0: not run)
     f3d_hz: tuple[float, ...] = ()  #: 3D axial frequencies
-    f3d_error_hz: tuple[float, ...] = ()  #: their error estimate |f_P2 − f_P1|
+    f3d_error_hz: tuple[float, ...] = ()  #: their certified error bounds
     gap15_rel: tuple[float, ...] = ()  #: f_15 / f_3D − 1
     gap1d_rel: tuple[float, ...] = ()  #: f_conv / f_3D − 1
     xi_3d: tuple[float, ...] = ()  #: Rayleigh ξ of the 3D axial modes
@@ -148,20 +137,8 @@ class CaseResult:
 
 
 def case_rods(p: ChiselParams, kind: str) -> tuple[Rod, Rod]:
-    """The paper's 15-element rod and the converged rod of solid ``kind`` of chisel ``p``."""
-    if kind in ("drawing", "nominal"):  # the chisel: the rods of the paper's nominal A(z)
-        return chisel_rod(p, elements_per_section=PAPER_ELEMENTS), converged_rod(p)
-    sections = variant_sections(p, kind)
-    bounds = [sections[0].z_top] + [s.z_bottom for s in sections]
-    s = si(p)
-
-    def rod(counts: Sequence[int]) -> Rod:
-        return rod_from_profile(variant_profile(p, kind), section_bounds=bounds,
-                                elements_per_section=counts, gauge=None,
-                                youngs_modulus=s.youngs_modulus, density=s.density)
-
-    paper = PAPER_ELEMENTS if len(sections) == len(PAPER_ELEMENTS) else (sum(PAPER_ELEMENTS),)
-    return rod(paper), rod(elements_for([x.length for x in sections], FINE_ELEMENT_LENGTH))
+    """The paper's 15-element rod and the converged rod of solid ``kind``'s nominal law."""
+    return paper_rod(p, kind), nominal_rod(p, kind)
 
 
 def _nearest_neighbours(axial: Any) -> tuple[tuple[str, ...], np.ndarray]:
@@ -178,30 +155,22 @@ def _nearest_neighbours(axial: Any) -> tuple[tuple[str, ...], np.ndarray]:
 
 def solve_3d(p: ChiselParams, kind: str, options: CaseOptions,
              estimates_hz: np.ndarray) -> dict[str, Any]:
-    """The 3D part of a case: axial frequencies, P1 error estimate, neighbours, DOFs."""
-    from chisel.fem3d import Material, find_axial_modes
-    from chisel.geometry.mesh import mesh_solid
+    """The 3D part of a case: certified axial frequencies and bars, neighbours, DOFs."""
+    from chisel.geometry.source import parametric_source
+    from chisel.studies.convergence.certified import CertifyOptions, certify_axial
 
     start = time.perf_counter()
-    mesh = mesh_solid(p, h_mm=options.h_mm, kind=kind, cache_dir=options.cache_dir)
-    meshed = time.perf_counter()
-    material = Material.from_params(p)
-    found = find_axial_modes(mesh, material, n_axial=options.n_axial, order=options.order,
-                             estimates_hz=estimates_hz)
-    solved = time.perf_counter()
-    f3 = found.axial_frequencies_hz
-    if options.order == 2:
-        low = find_axial_modes(mesh, material, n_axial=options.n_axial, order=1,
-                               estimates_hz=estimates_hz).axial_frequencies_hz
-        error = np.abs(low - f3)
-    else:
-        error = np.full_like(f3, math.nan)
-    kinds, near = _nearest_neighbours(found)
-    fn = found.frequencies_hz[near]
-    return {"dofs_3d": found.n_dofs, "f3d_hz": f3, "f3d_error_hz": error,
-            "neighbour_kind": kinds, "neighbour_hz": fn, "neighbour_gap_rel": fn / f3 - 1,
-            "info": {"mesh_s": meshed - start, "solve_s": solved - meshed,
-                     "estimate_s": time.perf_counter() - solved}}
+    certify = CertifyOptions(h0_mm=options.h_mm, rtol=options.rtol, n_axial=options.n_axial)
+    run = certify_axial(parametric_source(p, kind), options=certify,
+                        cache_dir=options.cache_dir, estimates_hz=estimates_hz)
+    f3, finest = run.frequencies.frequencies_hz, run.finest.axial
+    kinds, near = _nearest_neighbours(finest)
+    fn = finest.modes.frequencies_hz[near]
+    return {"dofs_3d": finest.modes.n_dofs, "f3d_hz": f3,
+            "f3d_error_hz": run.frequencies.errors_hz, "neighbour_kind": kinds,
+            "neighbour_hz": fn, "neighbour_gap_rel": fn / f3 - 1,
+            "info": {"levels": len(run.frequencies.levels), "converged": run.frequencies.converged,
+                     "seconds": time.perf_counter() - start}}
 
 
 def compute_case(p: ChiselParams, kind: str, options: CaseOptions) -> dict[str, Any]:

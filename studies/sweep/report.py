@@ -99,7 +99,8 @@ def markdown(data: dict[str, Any]) -> str:
     c, spec = data["cases"], data["spec"]
     lines = [f"# Design sweep (chisel {data['tool']['version']}, {data['created']})", "",
              f"Design `{spec['design']}` over {', '.join(spec['parameters'])}; models "
-             f"{', '.join(spec['models'])} (3D: P{spec['order']}, h = {spec['h_mm']:g} mm). "
+             f"{', '.join(spec['models'])} (3D: certified graded P2 levels from h = "
+             f"{spec['h_mm']:g} mm to rtol {spec['rtol']:g}). "
              f"{c['total']} cases: {c['ok']} ok, {c['failed']} failed; {c['computed']} "
              f"computed and {c['loaded']} from the cache in {data['seconds']:.1f} s on "
              f"{data['worker_threads']} worker thread(s). Table: `{Path(data['table']).name}`.",

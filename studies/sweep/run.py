@@ -11,10 +11,9 @@ Every result is stored in the :class:`~chisel.studies.sweep.store.CaseStore` as 
 and the Parquet table is rewritten (atomically) at most every ``flush_s`` seconds and at the
 end. Progress (done / failed / running, estimated time left) goes through logging.
 
-Before any task starts, the peak memory of the largest 3D case is estimated as
-:func:`chisel.studies.convergence.nested.memory_estimate_gb` of its DOFs, themselves estimated from
-the solid's volume V and the mesh size h as DOFs ≈ :data:`DOF_BASE` + :data:`DOF_PER_CELL` ·
-V / h³ (P2; P1 has a seventh of that), and compared with each worker's memory limit.
+Before any task starts, the peak memory of the largest 3D case (its third certified level) is
+estimated by the one memory model (:mod:`chisel.studies.memory`) and compared with each
+worker's memory limit.
 """
 
 from __future__ import annotations
@@ -28,7 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from chisel.geometry import ChiselParams, variant_profile
+from chisel.geometry import ChiselParams
 from chisel.geometry.solids import DEFAULT_KIND
 from chisel.studies.steps import code_version
 from chisel.studies.sweep.case import CODE, CaseOptions, CaseResult, case_key, run_chunk
@@ -41,11 +40,6 @@ log = logging.getLogger(__name__)
 #: Thread counts for BLAS, OpenMP and MKL (PARDISO) set in each worker process before it
 #: imports numpy; :func:`run_chunk` also limits them with threadpoolctl.
 THREAD_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
-#: P2 DOFs of the default chisel's pytetwild meshes, measured at h = 3, 4, 6, 8, 12 mm
-#: (69.3k, 34.1k, 17.5k, 10.4k, 9.7k) and fitted as DOF_BASE + DOF_PER_CELL · V/h³ from above
-#: (the envelope keeps ~9k DOFs near the surface at any h).
-DOF_BASE = 10_000
-DOF_PER_CELL = 50.0
 MAX_CHUNK = 200  #: most 1D-only cases in one task
 #: The table is rewritten no sooner than this many times its last write time after it, so
 #: rewriting a growing table costs at most ~1/_FLUSH_RATIO of the sweep's wall time.
@@ -93,7 +87,7 @@ class SweepRun:
 def case_options(spec: SweepSpec, run: RunOptions, index: int) -> CaseOptions:
     """The options of case ``index``: 3D only if the spec asks for it on that case."""
     run_3d = spec.with_3d and (spec.cases_3d is None or index < spec.cases_3d)
-    return CaseOptions(n_axial=spec.n_axial, run_3d=run_3d, h_mm=spec.h_mm, order=spec.order,
+    return CaseOptions(n_axial=spec.n_axial, run_3d=run_3d, h_mm=spec.h_mm, rtol=spec.rtol,
                        damping=spec.damping, cache_dir=run.cache_dir)
 
 
@@ -110,20 +104,23 @@ def case_payloads(spec: SweepSpec, base: ChiselParams) -> list[dict[str, Any]]:
 
 
 def estimated_case_gb(spec: SweepSpec, payloads: Sequence[dict[str, Any]]) -> float:
-    """Estimated peak memory of the largest 3D case [GB] (0 without 3D)."""
-    from chisel.studies.convergence.nested import memory_estimate_gb
+    """Estimated peak memory of the largest 3D case [GB] (0 without 3D): the third certified
+    level's P2 solve (:func:`chisel.studies.memory.check_source`'s model)."""
+    from chisel.geometry.mesh import estimate_mesh
+    from chisel.geometry.source import parametric_source
+    from chisel.studies.convergence.certified import H_RATIO
+    from chisel.studies.memory import solve_gb
 
     worst = 0.0
     for case in payloads:
         if not case_options(spec, RunOptions(), case["index"]).run_3d:
             continue
         try:
-            volume_mm3 = variant_profile(ChiselParams(**case["params"]), case["kind"]).volume()
+            source = parametric_source(ChiselParams(**case["params"]), case["kind"])
         except ValueError:
             continue  # an invalid chisel fails at once, with no mesh
-        dofs = DOF_BASE + DOF_PER_CELL * volume_mm3 * 1e9 / spec.h_mm ** 3
-        worst = max(worst, memory_estimate_gb(int(dofs / (7 if spec.order == 1 else 1)),
-                                              spec.order))
+        third = estimate_mesh(source, h_mm=spec.h_mm / H_RATIO**2)
+        worst = max(worst, solve_gb(third.dofs(2), 2))
     return worst
 
 

@@ -7,7 +7,7 @@ Everything is checked here, before any case runs, and every refusal names the ke
     samples = 64           # lhs / sobol only (sobol: a power of 2, the Saltelli base size)
     seed = 1
     models = ["1d", "3d"]  # "3d" optional
-    h_mm = 4.0             # 3D mesh size [mm]; order = 2, n_axial = 4, cases_3d = all
+    h_mm = 12.0            # 3D: coarsest certified level [mm]; rtol = 0.01; n_axial = 4
     [sweep.parameters]
     ram_length_mm = [120.0, 140.0, 160.0]            # grid: the values
     tip_length_mm = { min = 20.0, max = 40.0 }       # lhs / sobol: the range
@@ -52,7 +52,7 @@ CATEGORICAL = {"kind": KINDS}  #: parameters that take named levels, not numbers
 #: The default damping law: the paper's eq. 5.4 (α, β from ξ = 0.06 at the measured ω1*, ω2*).
 PAPER_LAW = RayleighCoefficients(PAPER["measured"]["alpha"], PAPER["measured"]["beta"])
 _FIELDS = {f.name: f for f in fields(ChiselParams)}
-_SWEEP_KEYS = {"design", "samples", "seed", "models", "h_mm", "order", "n_axial", "cases_3d",
+_SWEEP_KEYS = {"design", "samples", "seed", "models", "h_mm", "rtol", "n_axial", "cases_3d",
                "parameters", "damping", "analysis"}
 
 
@@ -84,8 +84,8 @@ class SweepSpec:
     samples: int | None = None  #: lhs points, or sobol base points N (N (d + 2) cases)
     seed: int = 1
     models: tuple[str, ...] = ("1d",)
-    h_mm: float = 4.0  #: 3D mesh size [mm]
-    order: int = 2  #: 3D element order
+    h_mm: float = 12.0  #: 3D: the coarsest level of the certified sequence [mm]
+    rtol: float = 1e-2  #: 3D: the certified sequence's request [-]
     n_axial: int = 4  #: axial modes per model
     cases_3d: int | None = None  #: run 3D on the first this many cases only (None: all)
     damping: RayleighCoefficients = PAPER_LAW  #: the law for the damping ratios
@@ -105,7 +105,7 @@ class SweepSpec:
     def to_dict(self) -> dict[str, Any]:
         """The spec as JSON data (for summary.json)."""
         return {"design": str(self.design), "samples": self.samples, "seed": self.seed,
-                "models": list(self.models), "h_mm": self.h_mm, "order": self.order,
+                "models": list(self.models), "h_mm": self.h_mm, "rtol": self.rtol,
                 "n_axial": self.n_axial, "cases_3d": self.cases_3d,
                 "parameters": {a.name: a.to_dict() for a in self.axes},
                 "damping": {"alpha": self.damping.alpha, "beta": self.damping.beta},
@@ -144,7 +144,7 @@ def parse_spec(data: dict[str, Any]) -> SweepSpec:
     _no_unknown(analysis, {"map", "threshold"}, "sweep.analysis")
     return SweepSpec(
         design=design, axes=axes, samples=samples, seed=_int(sweep, "seed", 1, lo=0),
-        models=models, h_mm=_positive(sweep, "h_mm", 4.0), order=_order(sweep),
+        models=models, h_mm=_positive(sweep, "h_mm", 12.0), rtol=_rtol(sweep),
         n_axial=_int(sweep, "n_axial", 4, lo=1), cases_3d=_cases_3d(sweep),
         damping=_damping(_table(sweep, "damping")),
         map_axes=_map_axes(analysis.get("map"), axes),
@@ -268,11 +268,11 @@ def _positive(table: dict[str, Any], name: str, default: float, *, where: str = 
     return float(value)
 
 
-def _order(sweep: dict[str, Any]) -> int:
-    value = sweep.get("order", 2)
-    if value not in (1, 2) or isinstance(value, bool):
-        raise ValueError(f"sweep.order must be 1 or 2, got {value!r}")
-    return int(value)
+def _rtol(sweep: dict[str, Any]) -> float:
+    value = _positive(sweep, "rtol", 1e-2)
+    if not value < 0.1:
+        raise ValueError(f"sweep.rtol must be in (0, 0.1), got {value!r}")
+    return value
 
 
 def _cases_3d(sweep: dict[str, Any]) -> int | None:

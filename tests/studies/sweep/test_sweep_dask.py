@@ -1,7 +1,8 @@
 """Sweeps on Dask: same numbers as serially, killed workers, interrupted runs, failed cases.
 
 Cheap by design: one LocalCluster for the module, 1D for almost every case, and one 3D case of
-the nominal solid on a coarse mesh (h = 8 mm, about 10k P2 DOFs), meshed once for every run.
+the nominal solid certified from a coarse level (h0 = 12 mm, 9k–29k P2 DOFs), meshed once for
+every run.
 """
 
 from __future__ import annotations
@@ -18,25 +19,25 @@ from pathlib import Path
 
 import pytest
 from chisel.geometry import ChiselParams
+from chisel.geometry.source import parametric_source
 from chisel.studies.cli import main
 from chisel.studies.sweep.case import CaseResult
 from chisel.studies.sweep.run import THREAD_ENV, RunOptions, run_sweep
 from chisel.studies.sweep.spec import parse_spec
 from chisel.studies.sweep.store import CaseStore, read_table
-
-from tests.tolerances import SWEEP_1D_REL, SWEEP_3D_REL
+from tolerances import SWEEP_1D_REL, SWEEP_3D_REL
 
 SMALL_TOML = """[sweep]
 design = "grid"
 models = ["1d", "3d"]
-h_mm = 8.0
+h_mm = 12.0
 cases_3d = 1
 [sweep.parameters]
 ram_length_mm = [130.0, 145.0, 160.0]
 tip_length_mm = [25.0, 35.0]
 kind = ["nominal"]
 """
-SMALL = {"sweep": {"design": "grid", "models": ["1d", "3d"], "h_mm": 8.0, "cases_3d": 1,
+SMALL = {"sweep": {"design": "grid", "models": ["1d", "3d"], "h_mm": 12.0, "cases_3d": 1,
                    "parameters": {"ram_length_mm": [130.0, 145.0, 160.0],
                                   "tip_length_mm": [25.0, 35.0], "kind": ["nominal"]}}}
 ONE_D = ("f15_hz", "f1d_hz", "xi_15", "xi_1d")
@@ -52,7 +53,7 @@ def meshes(tmp_path_factory) -> str:
 
 @pytest.fixture(scope="module")
 def serial(tmp_path_factory, meshes):
-    """The small sweep (6 cases, the first with 3D at h = 8 mm) run in this process."""
+    """The small sweep (6 cases, the first with 3D from h0 = 12 mm) run in this process."""
     out = tmp_path_factory.mktemp("sweep-serial")
     return run_sweep(parse_spec(SMALL), ChiselParams(), out=out,
                      run=RunOptions(workers=0, cache_dir=meshes))
@@ -106,15 +107,14 @@ def test_local_cluster_gives_the_serial_numbers(serial, cluster, meshes, tmp_pat
 
 
 @pytest.mark.slow
-def test_three_d_error_bar_holds_a_finer_independent_solve(serial, meshes):
-    """The 3D estimate |f_P2 − f_P1| at h = 8 mm contains P2 on an independent 6 mm mesh."""
-    from chisel.fem3d import Material, find_axial_modes
-    from chisel.geometry.mesh import mesh_solid
+def test_three_d_error_bar_holds_a_finer_solve(serial, meshes):
+    """The certified bar of the case contains P2 on the next, finer level (h = 6/sqrt(2) mm)."""
+    from chisel.studies.convergence.certified import single_level
 
     case = serial.results[0]
     p = ChiselParams().with_values(**{k: v for k, v in case.values.items() if k != "kind"})
-    fine = find_axial_modes(mesh_solid(p, h_mm=6.0, kind="nominal", cache_dir=meshes),
-                            Material.from_params(p), n_axial=4).axial_frequencies_hz
+    fine = single_level(parametric_source(p, "nominal"), h_mm=6.0 / 2**0.5, n_axial=4,
+                        cache_dir=meshes).axial.axial_frequencies_hz
     for f, err, ref in zip(case.f3d_hz, case.f3d_error_hz, fine, strict=True):
         assert abs(f - ref) <= err, (f, err, ref)
 

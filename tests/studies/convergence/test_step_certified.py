@@ -35,33 +35,64 @@ def step_dir(tmp_path_factory):
 def test_compare_and_modes_certify_a_step_chisel_against_its_sliced_rod(
         step_dir, monkeypatch, capsys):
     monkeypatch.chdir(step_dir)
-    assert main(["compare", *CERTIFY, "--h-mm", "12", "--json"]) == 0
+    assert main(["compare", *CERTIFY, "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
-    block, rod_hz = data["certified"], data["axial"][0]["f1d_hz"]
-    f = block["frequencies"]
+    f, (row,) = data["certified"], data["axial"]
     assert len(f["levels"]) == 3 and f["converged"] and f["rtol"] == 1e-2
     assert [lv["h_mm"] for lv in f["levels"]] == pytest.approx([12.0, 12 / 2**0.5, 6.0])
     assert all(abs(lv["volume_rel_error"]) < tol.CURVED_VOLUME_REL * 10 for lv in f["levels"])
     assert 0.0 < f["errors_hz"][0] <= 1e-2 * f["frequencies_hz"][0]
-    assert block["gaps_paper_rod"] is None  # a STEP chisel has no paper rod
-    (gap,) = block["gaps_converged_rod"]  # against its own sliced rod
-    assert gap["f1d_hz"] == rod_hz and gap["f3d_hz"] == f["frequencies_hz"][0]
-    assert gap["gap"] == pytest.approx(gap["f3d_hz"] / rod_hz - 1.0, rel=tol.UNIT_REL)
-    assert gap["gap_error"] == pytest.approx(gap["f3d_error_hz"] / rod_hz, rel=tol.UNIT_REL)
+    assert data["rods"]["paper"] is None and row["rods"]["paper"]["f_hz"] is None  # no paper rod
+    assert {x["capability"] for x in data["source"]["limits"]} >= {"paper", "nominal_areas"}
+    gap, rod_hz = row["rods"]["sliced"], data["rods"]["sliced"]["frequencies_hz"][0]
+    assert gap["f_hz"] == rod_hz and row["f3d_hz"] == f["frequencies_hz"][0]
+    assert gap["gap"] == pytest.approx(row["f3d_hz"] / rod_hz - 1.0, rel=tol.UNIT_REL)
+    assert gap["gap_error"] == pytest.approx(row["f3d_error_hz"] / rod_hz, rel=tol.UNIT_REL)
     assert gap["sign_resolved"] == (abs(gap["gap"]) > gap["gap_error"])
     assert gap["sign_resolved"] and gap["gap"] < 0.0  # measured -0.70 % ± 0.53 %: 3D is softer
     # modes --rtol on the same solid: the meshes come from the cache, the values again
     assert main(["modes", "--model", "3d", *CERTIFY, "--json"]) == 0
     again = json.loads(capsys.readouterr().out)
-    assert again["cad"]["clamp_end"] == "max"
+    assert again["source"]["step"]["clamp_end"] == "max"
     np.testing.assert_allclose(again["certified"]["frequencies_hz"], f["frequencies_hz"],
                                rtol=tol.RERUN_REL)
     assert [lv["dofs"] for lv in again["certified"]["levels"]] == [lv["dofs"] for lv in
                                                                   f["levels"]]
 
 
+def _schema(a, b, where="") -> None:
+    """The same keys at every level of two JSON values; a null on one side stands for any
+    value on the other (what a source cannot give)."""
+    if a is None or b is None:
+        return
+    if isinstance(a, dict):
+        assert isinstance(b, dict) and a.keys() == b.keys(), (where, set(a) ^ set(b))
+        for k in a:
+            _schema(a[k], b[k], f"{where}.{k}")
+    elif isinstance(a, list):
+        assert isinstance(b, list), where
+        if a and b:
+            _schema(a[0], b[0], f"{where}[0]")
+    else:
+        assert type(a) is type(b) or {type(a), type(b)} <= {int, float}, (where, a, b)
+
+
+@pytest.mark.slow
+def test_compare_json_has_one_schema_for_parametric_and_step_sources(step_dir, monkeypatch,
+                                                                      capsys):
+    monkeypatch.chdir(step_dir)
+    cheap = ["--rtol", "1e-2", "--h0-mm", "12", "--n-axial", "1", "--no-budget", "--json"]
+    assert main(["compare", "--kind", "nominal", *cheap]) == 0
+    parametric = json.loads(capsys.readouterr().out)
+    assert main(["compare", "--cad", "other.step", "--clamp-end", "max", *cheap]) == 0
+    step = json.loads(capsys.readouterr().out)
+    _schema(parametric, step)
+    assert parametric["areas"] is not None and step["areas"] is None
+    assert parametric["source"]["limits"] == [] and step["source"]["limits"]
+
+
 @pytest.mark.parametrize("argv", [
-    ["compare", "--cad", "other.step", "--h-mm", "12", "--rtol", "5e-4", "--h0-mm", "0.3",
+    ["compare", "--cad", "other.step", "--rtol", "5e-4", "--h0-mm", "0.3",
      "--max-memory-gb", "1"],
     ["modes", "--model", "3d", "--cad", "other.step", "--rtol", "5e-4", "--h0-mm", "0.3",
      "--max-memory-gb", "1"],
@@ -113,55 +144,40 @@ def test_singular_edges_found_on_a_step_solid_are_those_of_its_parametric_solid(
 
 
 @pytest.mark.slow
-def test_step_certified_values_agree_with_the_parametric_solid_within_their_bars(tmp_path):
-    from chisel.geometry.graded_mesh import step_source
+def test_a_step_of_the_parametric_solid_gives_its_rod_and_certified_values(tmp_path):
+    """Exported (turned 90°, read back into the chisel frame) and given the parametric gauge,
+    a STEP of the nominal solid has the same sliced rod and, within their error bars, the
+    same certified 3D values as the parametric source."""
+    from chisel.fem1d import rod_modes
+    from chisel.fem1d.rods import source_sliced_rod
+    from chisel.geometry.source import parametric_source, step_source
     from chisel.studies.convergence.certified import CertifyOptions, certify_axial
 
     p = ChiselParams()
-    nominal = chisel_solid(p, "nominal")  # the drawing's fillets make its meshes slow
-    cad = read_cad(export_step(nominal.rotate(cq.Vector(), cq.Vector(0, 1, 0), 90.0),
-                               tmp_path / "nominal.step"))
+    direct = parametric_source(p, "nominal")  # the drawing's fillets make its meshes slow
+    path = export_step(direct.shape.rotate(cq.Vector(), cq.Vector(0, 1, 0), 90.0),
+                       tmp_path / "nominal.step")
+    below = direct.length_mm - direct.gauge_z_mm
+    step = step_source(path, p.with_values(gauge_from_impact_mm=below))
+    assert step.gauge_z_mm == pytest.approx(direct.gauge_z_mm, rel=tol.ROUND_TRIP_REL)
+    rods = [rod_modes(source_sliced_rod(s), 4).frequencies_hz for s in (direct, step)]
+    np.testing.assert_allclose(rods[1], rods[0], rtol=tol.ROUND_TRIP_REL)
     options = CertifyOptions(h0_mm=12.0, rtol=1e-2, n_axial=1, max_levels=3)
-    direct = certify_axial(p, kind="nominal", options=options, cache_dir=tmp_path)
-    step = certify_axial(p, source=step_source(cad, p, gauge_z_mm=100.0), options=options,
-                         cache_dir=tmp_path)
-    assert len(step.levels) == len(direct.levels) == 3
-    gap = abs(step.frequencies_hz - direct.frequencies_hz)
-    assert np.all(gap <= np.minimum(step.errors_hz, direct.errors_hz)), (gap, step.errors_hz)
-
-
-def test_a_step_report_prints_its_certified_gaps_to_its_sliced_rod_only():
-    from chisel.studies.cli.certified import certified_compare_text
-    from chisel.studies.convergence.certified import (
-        CertifiedComparison,
-        CertifiedFrequencies,
-        CertifiedLevel,
-        certified_gaps,
-    )
-    from chisel.studies.report.markdown import _certified_lines
-
-    level = CertifiedLevel(h_mm=6.0, dofs=2000, axial_hz=np.array([4050.0]), mesh_seconds=1.0,
-                           solve_seconds=1.0, volume_rel_error=-2e-5)
-    f = CertifiedFrequencies(
-        levels=(level,) * 3, frequencies_hz=np.array([4050.0]), errors_hz=np.array([20.0]),
-        orders=np.array([1.0]), asymptotic=np.array([False]), rtol=1e-2, converged=True,
-        stop_reason="rtol reached")
-    c = CertifiedComparison(frequencies=f, gaps_converged_rod=certified_gaps(np.array([4000.]), f))
-    text = "\n".join(_certified_lines(c))
-    assert "4050.0 ± 20.0" in text and "+1.250 % ± 0.500 %" in text and "paper" not in text
-    data = json.loads(json.dumps(c.to_dict()))
-    assert data["gaps_paper_rod"] is None
-    cli = certified_compare_text(data)
-    assert "3D/sliced rod - 1" in cli and "+1.250 ± 0.500 %" in cli and "paper" not in cli
+    ours, theirs = (certify_axial(s, options=options, cache_dir=tmp_path).frequencies
+                    for s in (direct, step))
+    assert len(ours.levels) == len(theirs.levels) == 3
+    gap = abs(theirs.frequencies_hz - ours.frequencies_hz)
+    assert np.all(gap <= np.minimum(theirs.errors_hz, ours.errors_hz)), (gap, theirs.errors_hz)
 
 
 def test_graded_mesh_of_a_step_chisel_tags_its_end_faces_and_grades_toward_its_own_edges(
         step_dir, tmp_path):
-    from chisel.geometry.graded_mesh import graded_mesh, step_source
+    from chisel.geometry.graded_mesh import graded_mesh
+    from chisel.geometry.source import step_source
 
-    cad = read_cad(step_dir / "other.step")  # clamped at the 20 x 2.5 mm blade edge
-    mesh = graded_mesh(step_source(cad, ChiselParams(), gauge_z_mm=130.0), h_mm=12.0,
-                       cache_dir=tmp_path)
+    source = step_source(step_dir / "other.step", ChiselParams(gauge_from_impact_mm=130.0))
+    cad = source.cad  # clamped at the 20 x 2.5 mm blade edge
+    mesh = graded_mesh(source, h_mm=12.0, cache_dir=tmp_path)
 
     def area(tag):
         a, b, c = (mesh.points_mm[mesh.tags[tag][:, k]] for k in range(3))

@@ -62,9 +62,13 @@ BAD_INPUT = [
     (["mesh", "--max-memory-gb", "nan", "--out", "{d}/o/m.vtu"], "--max-memory-gb must be > 0"),
     (["mesh", "--out", "{d}/a_file/m.vtu"], "a_file is not a directory"),
     (["modes", "--model", "3d", "--h-mm", "0.2"], "P2 DOFs"),
-    (["compare", "--h-mm", "0.2"], "P2 DOFs"),
+    (["compare", "--h0-mm", "0.2"], "P2 DOFs"),
+    (["compare", "--no-certify", "--h-mm", "0.2"], "P2 DOFs"),
+    (["compare", "--h-mm", "3"], "--h-mm sizes the one level of --no-certify"),
+    (["compare", "--no-certify", "--rtol", "1e-3"], "cannot be combined with --no-certify"),
     (["render", "--h-mm", "0.2", "--out", "{d}/o"], "P2 DOFs"),
-    (["study", "--quick", "--h-mm", "0.2", "--out", "{d}/o"], "P2 DOFs"),
+    (["study", "--quick", "--h0-mm", "0.2", "--out", "{d}/o"], "P2 DOFs"),
+    (["study", "--quick", "--rtol", "0.5", "--out", "{d}/o"], "--rtol must be in (0, 0.1)"),
     (["study", "--quick", "--out", "{d}/a_file"], "a_file: is not a directory"),
     (["study", "--quick", "--set", "poisson_ratio=0.5", "--out", "{d}/o"], "poisson_ratio"),
     (["simulate", "--xi", "0.01", "--duration-ms", "1e9", "--csv", "{d}/o/s.csv", "--plot",
@@ -211,7 +215,7 @@ def test_ctrl_c_prints_one_line_and_exits_130(tmp_path):
     lines = []
     for line in proc.stderr:  # past the imports (a signal inside OCP's import is its own)
         lines.append(line)
-        if "meshing drawing" in line:
+        if "graded gmsh" in line or "mesh cache miss" in line:
             break
     assert (out / LOCK_NAME).exists(), "".join(lines)
     proc.send_signal(signal.SIGINT)
@@ -227,7 +231,7 @@ def test_ctrl_c_prints_one_line_and_exits_130(tmp_path):
 def test_an_opencascade_failure_names_the_parameters():
     from dataclasses import asdict
 
-    from chisel.geometry.mesh import build_solid
+    from chisel.geometry.cad import build_solid
 
     unchecked = object.__new__(ChiselParams)  # past validation: what OCC alone would see
     for name, value in {**asdict(ChiselParams()), "tip_end_area_mm2": 1e-6}.items():
@@ -241,7 +245,8 @@ def test_a_full_study_the_machine_cannot_hold_is_refused_before_any_work(tmp_pat
                                                                         capsys):
     from chisel.studies import memory as guards
 
-    monkeypatch.setattr(guards, "default_max_memory_gb", lambda: 3.0)  # a 6 GB-free machine
+    monkeypatch.setattr(guards, "default_max_memory_gb", lambda: 0.6)  # 1.2 GB free
     assert main(["study", "--out", str(tmp_path / "out")]) == 2
-    assert "plan up to 8 GB per solve, more than the 3 GB" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "the third certified level (h = 3 mm" in err and "--max-memory-gb 0.6 GB" in err, err
     assert not (tmp_path / "out").exists()

@@ -60,10 +60,10 @@ def test_old_impulse_spelling_still_works_with_a_deprecation(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_simulate_3d_writes_the_gauge_record(tmp_path, capsys, monkeypatch, shared_mesh_cache):
-    monkeypatch.setenv("CHISEL_CACHE", str(shared_mesh_cache))  # the mesh of `nominal_mesh`
+    monkeypatch.setenv("CHISEL_CACHE", str(shared_mesh_cache))
     code, data, _, csv, png = _run(
-        tmp_path, capsys, "--model", "3d", "--kind", "nominal", "--mesher", "gmsh",
-        "--h-mm", "6", "--cutoff-hz", "8000", "--no-cutoff-check", "--duration-ms", "1",
+        tmp_path, capsys, "--model", "3d", "--kind", "nominal", "--h-mm", "6",
+        "--cutoff-hz", "8000", "--no-cutoff-check", "--duration-ms", "1",
         "--eccentric-mm", "1", "--gauge-mm", "3", "1.5", "--bridge", "quarter")
     assert code == 0
     lines = csv.read_text().splitlines()

@@ -142,7 +142,7 @@ def test_geometry_command_json_and_exports(tmp_path, capsys, chisel):
     step, stl = tmp_path / "c.step", tmp_path / "c.stl"
     assert main(["geometry", "--json", "--kind", "nominal", "--samples", "4", "--step", str(step),
                  "--stl", str(stl)]) == 0
-    data = json.loads(capsys.readouterr().out)
+    data = json.loads(capsys.readouterr().out)["area_check"]
     assert data["volume_m3"] == pytest.approx(volume_m3(chisel), rel=CAD_AREA_REL)
     assert data["length_m"] == pytest.approx(chisel.total_length_mm * 1e-3, rel=1e-12)
     assert [s["name"] for s in data["sections"]] == [s.name for s in chisel_sections(chisel)]

@@ -9,6 +9,7 @@ import pytest
 from chisel.geometry.cad import chisel_solid, face_areas_mm2
 from chisel.geometry.mesh import MeshError, build_mesh, check_mesh, mesh_report
 from chisel.geometry.quality import dihedral_angles_deg, radius_ratios
+from chisel.geometry.source import parametric_source
 from chisel.geometry.tagging import PLANE_TOL_REL, snap_end_planes, tag_boundary
 from chisel.geometry.tetmesh import TetMesh, read_vtu, tet_volumes
 from chisel.studies.cli import main
@@ -25,7 +26,7 @@ H_COARSE_MM = 6.0  #: coarse test size: the tip still gets elements, meshing tak
 
 @pytest.fixture(scope="module")
 def meshes(chisel):
-    return {m: build_mesh(chisel, h_mm=H_COARSE_MM, kind="nominal", mesher=m)
+    return {m: build_mesh(parametric_source(chisel, "nominal"), h_mm=H_COARSE_MM, mesher=m)
             for m in ("gmsh", "pytetwild")}
 
 
@@ -65,7 +66,7 @@ def test_clamp_area_against_the_cad_face(meshes, chisel):
 
 def test_clamp_length_region_is_meshed_exactly_by_gmsh(chisel):
     p = chisel.with_values(clamp_length_mm=10.0)
-    mesh = build_mesh(p, h_mm=H_COARSE_MM, kind="nominal", mesher="gmsh")
+    mesh = build_mesh(parametric_source(p, "nominal"), h_mm=H_COARSE_MM, mesher="gmsh")
     cad = face_areas_mm2(chisel_solid(p, "nominal"), p)["clamp"]
     assert cad > 5 * p.tip_end_area_mm2  # the end face and 10 mm of the tip's sides
     assert mesh.tag_area_mm2("clamp") == pytest.approx(cad, rel=GMSH_RULED_CLAMP_REL)

@@ -6,14 +6,15 @@ import chisel.geometry.mesh as mesh_module
 import numpy as np
 import pytest
 from chisel.geometry.cache import MeshCache, default_cache_dir
+from chisel.geometry.source import parametric_source
 
 H_MM = 6.0  #: coarse: the cache logic, not the mesh, is under test
 
 
-def _mesh(p, cache_dir, **kw):
+def _mesh(p, cache_dir, *, h_mm=H_MM, kind="nominal"):
     """A gmsh mesh of the nominal solid (the drawing's 1 mm fillets make gmsh slow)."""
-    return mesh_module.mesh_solid(p, h_mm=kw.pop("h_mm", H_MM), mesher="gmsh",
-                                  cache_dir=cache_dir, **{"kind": "nominal", **kw})
+    return mesh_module.mesh_solid(parametric_source(p, kind), h_mm=h_mm, mesher="gmsh",
+                                  cache_dir=cache_dir)
 
 
 pytestmark = pytest.mark.slow

@@ -16,13 +16,14 @@ from chisel.fem3d.gauge import GaugeSpec, bridge_vector
 from chisel.fem3d.mesh import box_tet_mesh
 from chisel.fem3d.response import Impact, impact_load, modal_response, modes_below, sample_times
 from chisel.geometry import ChiselParams, gauge_z
+from chisel.geometry.source import parametric_source
 from chisel.studies.damping_law import paper_law
 from chisel.studies.measurement import rod_strain_same_pulse
 from scipy.signal import butter, hilbert, sosfiltfilt
 
 CUTOFF_HZ = 30e3  #: three axial modes of the 231 mm cylinder (5.6, 16.8, 28.0 kHz)
 PAPER = RayleighCoefficients(3153.7, 8.86e-7)
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="module")
@@ -31,7 +32,7 @@ def cylinder(tmp_path_factory):
     from chisel.geometry.mesh import mesh_solid
 
     p = ChiselParams()
-    mesh = mesh_solid(p, h_mm=6.0, kind="uniform_cylinder", mesher="gmsh",
+    mesh = mesh_solid(parametric_source(p, "uniform_cylinder"), h_mm=6.0, mesher="gmsh",
                       cache_dir=tmp_path_factory.mktemp("cache"))
     assembly = assemble(mesh, Material.from_params(p))
     modes = modes_below(assembly, CUTOFF_HZ)
@@ -53,7 +54,8 @@ def test_centred_cylinder_gauge_matches_the_rod(cylinder):
     impact = Impact(duration=0.8 / CUTOFF_HZ)
     t = sample_times(2e-3, 1e6)
     strain = modal_response(modes, PAPER, impact, cutoff_hz=CUTOFF_HZ).output(rows["quarter"], t)
-    rod = rod_strain_same_pulse(p, "uniform_cylinder", paper_law(), impact, t, CUTOFF_HZ)
+    rod = rod_strain_same_pulse(parametric_source(p, "uniform_cylinder"), paper_law(), impact, t,
+                                CUTOFF_HZ)
     change = np.linalg.norm(strain - rod) / np.linalg.norm(rod)
     assert change < tol.GAUGE_3D_VS_1D_RMS, f"3D vs 1D RMS difference {change:.3g}"
     assert strain[np.argmax(np.abs(strain) > 0.3 * np.abs(strain).max())] < 0  # compression
@@ -216,8 +218,9 @@ def test_fig6_panel_labels_bending_only_for_the_eccentric_blow(cylinder, tmp_pat
     p, modes, classes, _ = cylinder
     solid = SolvedSolid(assembly=modes.assembly, modes=modes, classes=classes,
                         top_hz=CUTOFF_HZ)
-    runs = [measure(p, solid, Simulate3DOptions(kind="uniform_cylinder", cutoff_hz=CUTOFF_HZ,
-                                                check_cutoff=False, eccentric_mm=e),
+    source = parametric_source(p, "uniform_cylinder")
+    runs = [measure(source, solid, Simulate3DOptions(cutoff_hz=CUTOFF_HZ, check_cutoff=False,
+                                                     eccentric_mm=e),
                     DampingLawOptions()) for e in (0.0, 1.0)]
     assert lateral_peaks(runs[0]) == []
     labels = lateral_peaks(runs[1])

@@ -13,7 +13,7 @@ import pytest
 import tolerances as tol
 from chisel.studies.report.render import ModeLabel, render_mode, render_mode_gif
 
-REFERENCE = Path(__file__).parent / "data" / "render_reference.png"
+REFERENCE = Path(__file__).parents[2] / "data" / "render_reference.png"
 SIZE = (400, 300)
 
 

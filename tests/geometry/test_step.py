@@ -134,10 +134,11 @@ def test_cli_modes_1d_on_an_independent_chisel(tmp_path, capsys):
     path = write(other_chisel(), tmp_path / "other.step")
     assert main(["modes", "--model", "1d", "--cad", str(path), "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
-    assert data["cad"]["length_m"] == {"cad": pytest.approx(0.26), "rod": pytest.approx(0.26)}
-    mass = data["cad"]["mass_kg"]
-    assert mass["rod"] == pytest.approx(mass["cad"], rel=1e-4)  # PROFILE_VOLUME_REL
-    assert data["cad"]["elements"] == 260 and len(data["modes"]) == 4
+    assert data["source"]["length_mm"] == pytest.approx(260.0)
+    assert data["rods"]["paper"] is None and data["rods"]["nominal"] is None
+    sliced = data["rods"]["sliced"]
+    assert sliced["mass_kg"] == pytest.approx(data["cad_mass_kg"], rel=1e-4)  # PROFILE_VOLUME_REL
+    assert sliced["elements"] == 260 and len(sliced["frequencies_hz"]) == 4
     assert main(["modes", "--model", "1d", "--cad", str(tmp_path / "none.step")]) == 2
 
 
@@ -190,10 +191,10 @@ def test_gauge_from_impact_places_the_rods_gauge_node(tmp_path, capsys):
     path = write(cylinder(200.0, 10.0), tmp_path / "cyl.step")
     assert main(["modes", "--model", "1d", "--cad", str(path), "--json",
                  "--set", "gauge_from_impact_mm=50.25"]) == 0
-    assert json.loads(capsys.readouterr().out)["cad"]["gauge_z_m"] == pytest.approx(
-        0.14975, abs=1e-12)
+    assert json.loads(capsys.readouterr().out)["source"]["gauge_z_mm"] == pytest.approx(
+        149.75, abs=1e-9)
     assert main(["modes", "--model", "1d", "--cad", str(path), "--json"]) == 0
-    assert json.loads(capsys.readouterr().out)["cad"]["gauge_z_m"] == pytest.approx(0.1)
+    assert json.loads(capsys.readouterr().out)["source"]["gauge_z_mm"] == pytest.approx(100.0)
 
 
 @pytest.mark.parametrize(("argv", "words"), [
@@ -217,16 +218,18 @@ def test_a_gauge_off_the_solid_is_refused_before_any_work(tmp_path, monkeypatch,
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cyl.step"]
 
 
-@pytest.mark.parametrize("argv", [
-    ["modes", "--model", "3d", "--cad", "cyl.step"],
-    ["compare", "--cad", "cyl.step"],
-    ["mesh", "--cad", "cyl.step", "--out", "m.vtu"],
-    ["study", "--cad", "cyl.step", "--out", "out"],
+@pytest.mark.parametrize(("argv", "option"), [
+    (["modes", "--model", "3d", "--cad", "cyl.step"], "--h-mm"),
+    (["compare", "--cad", "cyl.step"], "--h0-mm"),
+    (["mesh", "--cad", "cyl.step", "--out", "m.vtu"], "--h-mm"),
+    (["study", "--cad", "cyl.step", "--out", "out"], "--h0-mm"),
 ])
 def test_a_step_chisel_too_big_for_the_memory_bound_is_refused_from_its_own_volume(
-        tmp_path, monkeypatch, capsys, argv):
+        tmp_path, monkeypatch, capsys, argv, option):
     monkeypatch.chdir(tmp_path)
     write(cylinder(200.0, 10.0), tmp_path / "cyl.step")
-    assert main([*argv, "--h-mm", "0.3", "--max-memory-gb", "1"]) == 2
-    assert "--cad cyl.step at --h-mm 0.3 gives ~1.35e+06 nodes" in capsys.readouterr().err
+    assert main([*argv, option, "0.3", "--max-memory-gb", "1"]) == 2
+    err = capsys.readouterr().err
+    assert (f"--cad cyl.step at {option} 0.3 gives ~" in err if option == "--h-mm" else
+            "--cad cyl.step with --h0-mm 0.3: the third certified level" in err), err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cyl.step"]

@@ -4,15 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from chisel.geometry.cad import chisel_solid
-from chisel.geometry.slicing import sliced_profile
+from chisel.geometry.source import parametric_source
 from chisel.studies.areas import ASSUMPTIONS, measure_area_assumptions
 from tolerances import CAD_AREA_REL, HAND_AREA_REL, PROFILE_VOLUME_REL
 
 
 @pytest.fixture(scope="module")
-def measured(chisel, drawing_profile):
-    return measure_area_assumptions(chisel, drawing_profile)
+def measured(drawing_source):
+    return measure_area_assumptions(drawing_source)
 
 
 def test_the_table_is_not_trivially_zero_and_adds_up(measured):
@@ -27,8 +26,7 @@ def test_the_table_is_not_trivially_zero_and_adds_up(measured):
 
 def test_nominal_solid_reads_zero(chisel):
     """The nominal solid is the paper's assumptions made solid: nothing to measure there."""
-    nominal = sliced_profile(chisel_solid(chisel, "nominal"), chisel.total_length_mm)
-    result = measure_area_assumptions(chisel, nominal, n_modes=2)
+    result = measure_area_assumptions(parametric_source(chisel, "nominal"), n_modes=2)
     assert np.max(np.abs(result.together.rel_change)) <= CAD_AREA_REL
     assert result.shank.real_mean_reduction == pytest.approx(0.2, rel=CAD_AREA_REL)
 

@@ -10,12 +10,8 @@ import pytest
 import tolerances as tol
 from chisel.fem1d import rod_modes, uniform_rod
 from chisel.studies.cli import main
-from chisel.studies.convergence.richardson import (
-    analyse,
-    convergence_1d,
-    observed_order,
-    richardson,
-)
+from chisel.studies.convergence.richardson import analyse, extrapolated, observed_order
+from chisel.studies.convergence.rod import convergence_1d
 
 E, RHO, L, A = 2.1e11, 7850.0, 0.2, 1e-4
 
@@ -57,9 +53,10 @@ def test_analyse_recovers_a_synthetic_power_law_exactly():
 
 
 def test_non_monotone_sequence_has_no_order():
-    p = observed_order(np.array([10.0]), np.array([9.0]), np.array([9.5]), 2.0)
+    h = np.array([4.0, 2.0, 1.0])
+    p = observed_order(h, np.array([10.0, 9.0, 9.5]))
     assert np.isnan(p[0])
-    assert richardson(np.array([9.0]), np.array([9.5]), p, 2.0)[0] == 9.5
+    assert extrapolated(h, np.array([10.0, 9.0, 9.5]), p)[0] == 9.5
 
 
 def test_chisel_1d_sweep_has_order_two_and_measures_the_paper_rod(chisel):
@@ -139,14 +136,11 @@ def test_refinement_is_nested_and_keeps_tags_and_volume():
 
 def test_memory_bound_stops_the_sweep_with_a_message():
     from chisel.fem3d.forms import Material
-    from chisel.studies.convergence.nested import (
-        memory_estimate_gb,
-        predicted_dofs,
-        refinement_sweep,
-    )
+    from chisel.studies.convergence.nested import predicted_dofs, refinement_sweep
+    from chisel.studies.memory import solve_gb
 
     base = _prism()
-    bound = memory_estimate_gb(predicted_dofs(base, 1, 1), 1) * 1.0001  # levels 0, 1 fit
+    bound = solve_gb(predicted_dofs(base, 1, 1), 1) * 1.0001  # levels 0, 1 fit
     material = Material(youngs_modulus=E, poisson_ratio=0.0, density=RHO)
     res = refinement_sweep(base, material, order=1, levels=4, n_axial=1, max_memory_gb=bound)
     assert len(res.dofs) == 2 and "level 2" in res.stopped and "GB" in res.stopped
@@ -176,8 +170,8 @@ def test_discretisation_error_scales_to_other_base_sizes_as_h_to_the_p():
 
 
 def test_convergence_figure_plots_the_errors_its_table_prints():
-    from chisel.studies.convergence.richardson import error_figure
-    from chisel.studies.report.markdown import _sweep_table
+    from chisel.studies.cli.converge import convergence_text
+    from chisel.studies.report.figures import error_figure
 
     dofs = np.array([1000, 8000, 64000])
     p1 = analyse(model="3d P1", level_labels=["a", "b", "c"], dofs=dofs, h=[4.0, 2.0, 1.0],
@@ -190,7 +184,7 @@ def test_convergence_figure_plots_the_errors_its_table_prints():
     plotted = {ln.get_label(): ln.get_ydata() for ln in fig.axes[0].lines
                if " mode " in ln.get_label()}
     for s in (p1, p2):
-        text = _sweep_table(s)
+        text = convergence_text(s)
         for k in range(s.n_modes):
             y = plotted[f"{s.model} mode {k + 1}"]
             np.testing.assert_allclose(y, np.abs(s.relative_errors[:, k]), rtol=1e-12)

@@ -11,9 +11,15 @@ import tolerances as tol
 from chisel.fem1d import rayleigh_love_hz, rod_modes, uniform_rod
 from chisel.fem3d.mesh import box_tet_mesh
 from chisel.geometry import AreaProfile, nominal_profile
+from chisel.studies.areas import hybrid_profile
 from chisel.studies.cli import main
-from chisel.studies.compare import area_assumptions, compare_1d_3d, hybrid_profile, rod_shapes_at
+from chisel.studies.compare import CompareOptions, compare, rod_shapes_at
+from chisel.studies.comparison import RodName
+from chisel.studies.convergence.certified import CertifyOptions
 from chisel.studies.numerics import mac, mac_matrix
+
+#: the cheapest certified sequence that still gives every axial mode a bar (the quick study's)
+COARSE = CertifyOptions(rtol=1e-2, h0_mm=12.0)
 
 
 def test_mac_is_one_for_parallel_and_zero_for_orthogonal_shapes():
@@ -57,44 +63,49 @@ def test_rayleigh_love_formula():
 
 
 @pytest.fixture(scope="module")
-def compared(chisel, tmp_path_factory):
-    """One 3D solve shared by the comparison tests: the coarse nominal solid (pytetwild meshes
-    it in a few seconds, the drawing's fillets take minutes at any size) against the rod, the
-    area assumptions and their measurement taken on the drawing solid's B-rep."""
-    from chisel.geometry.mesh import mesh_solid
-
-    mesh = mesh_solid(chisel, h_mm=8.0, kind="nominal", cache_dir=tmp_path_factory.mktemp("m"))
-    return compare_1d_3d(chisel, mesh=mesh, budget=False)
+def compared(drawing_source, shared_mesh_cache):
+    """The drawing's rods against its coarse certified 3D solid (the quick study's levels,
+    meshed once for the run)."""
+    return compare(drawing_source, CompareOptions(certify=COARSE, budget=False,
+                                                  mesh_cache=str(shared_mesh_cache)))
 
 
 @pytest.mark.slow
-def test_default_chisel_axial_modes_pair_by_mac(chisel, compared):
+def test_default_chisel_axial_modes_pair_by_mac(compared):
     data = compared.to_dict()
     assert len(data["axial"]) == 4
     diagonal = np.diag(compared.mac_matrix)
     assert np.all(diagonal >= 0.9), diagonal
     assert np.all(compared.mac_matrix - np.diag(diagonal) < 0.5)
     for row in data["axial"]:
-        assert abs(row["rel_diff_fine"]) < 0.05 and row["mac"] >= 0.9
-    for row in data["damping"]:
+        assert abs(row["rods"]["sliced"]["gap"]) < 0.02 and row["mac"] >= 0.9
+        assert row["f3d_error_hz"] > 0 and row["rods"]["sliced"]["gap_error"] > 0
+    for row in data["damping"]["rows"]:
         assert row["xi_3d_projected"] == pytest.approx(row["xi_3d"], rel=1e-9)
-    assert (data["damping_law"]["law"], data["damping_law"]["alpha_per_s"]) == ("paper", 3153.7)
+    law = data["damping"]["law"]
+    assert (law["law"], law["alpha_per_s"]) == ("paper", 3153.7)
     assert set(data["mesh"]) >= {"nodes", "tets", "order", "dofs"}
-    same = area_assumptions(chisel, compared.f3d_hz, measured=nominal_profile(chisel))
-    for case in same.to_dict()["cases"]:
-        np.testing.assert_allclose(case["rel_diff_vs_nominal"], 0.0, atol=tol.SAME_ROD_REL)
+    assert data["mesh"]["dofs"] == data["certified"]["levels"][-1]["dofs"]  # the finest level
+    assert data["source"]["limits"] == [] and data["error_budget"] is None
+
+
+@pytest.mark.slow
+def test_the_paper_rods_gap_is_the_product_of_its_steps(compared):
+    for row in compared.axial:
+        steps = np.prod([1.0 + t.rel[row.mode - 1] for t in compared.gap_split()])
+        assert steps == pytest.approx(1.0 + row.gap(RodName.PAPER), rel=1e-12)
 
 
 @pytest.mark.slow
 def test_default_compare_measures_the_area_assumptions_on_the_drawing(compared):
     data = compared.to_dict()
-    m = data["area_measurement"]
+    m = data["areas"]
     together = np.array(m["together"]["rel_change"])
     assert np.all(np.abs(together) > 1e-3)  # real features, not the CAD checked against itself
-    assert np.any(np.abs(np.array(data["area_assumptions"]["cases"][-1]["rel_diff_vs_nominal"]))
-                  > 1e-3)  # the comparison's own table is sliced on the drawing too
+    assert [e["section"] for e in m["effects"]] == ["upper_shank", "lower_shank", "ram", "tip"]
     f3, f_all = np.array(m["f3d_hz"]), np.array(m["together"]["f1d_hz"])
     assert f3 == pytest.approx(compared.f3d_hz, rel=1e-12)
+    assert f_all == pytest.approx(compared.rod_hz(RodName.SLICED), rel=1e-12)  # one sliced rod
     assert m["remainder_rel"] == pytest.approx(f3 / f_all - 1, rel=1e-12)
     gap = f3 - np.array(m["f1d_nominal_hz"])
     assert m["together"]["share_of_gap"] == pytest.approx((f_all - m["f1d_nominal_hz"]) / gap)
@@ -121,12 +132,12 @@ def test_cli_modes_3d_json_lists_every_mode(box_vtu, capsys):
 
 def test_cli_modes_1d(capsys):
     assert main(["modes", "--model", "1d", "--json"]) == 0
-    rows = json.loads(capsys.readouterr().out)["modes"]
-    assert [r["kind"] for r in rows] == ["axial"] * 4
+    rods = json.loads(capsys.readouterr().out)["rods"]
+    assert [len(rods[r]["frequencies_hz"]) for r in ("paper", "nominal", "sliced")] == [4] * 3
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["compare", "--h-mm", "0"], "--h-mm must be > 0"),
+    (["compare", "--no-certify", "--h-mm", "0"], "h_mm must be > 0"),
     (["compare", "--xi", "1.5"], "--xi must be in [0, 1)"),
     (["compare", "--damping", "missing.json"], "cannot read JSON"),
     (["modes", "--model", "3d", "--mesh", "missing.vtu"], "no such file"),

@@ -74,10 +74,23 @@ def test_ccx_runs_the_export_unchanged_and_gives_our_frequencies(chisel, nominal
     inp = tmp_path / "job" / "chisel.inp"
     inp.parent.mkdir()
     assert main(["export", "--format", "inp", "--mesh", str(vtu), "--order", "2",
-                 "--out", str(inp), "--json"]) == 0
+                 "--n-modes", "10", "--out", str(inp), "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["element"] == "C3D10"
     theirs = run_ccx(inp, threads=1).frequencies_hz
     ours = solve_modes(read_vtu(vtu), Material.from_params(chisel), n_modes=10).frequencies_hz
     assert len(theirs) == 10
     np.testing.assert_allclose(theirs, ours, rtol=tol.EXPORT_CCX_REL)
     assert parse_frequencies(inp.with_suffix(".dat"))[0] == theirs[0]
+
+
+@pytest.mark.slow
+def test_export_asks_calculix_for_every_mode_up_to_past_the_fourth_axial(chisel, nominal_mesh,
+                                                                          tmp_path, capsys):
+    from chisel.fem3d.axial import find_axial_modes
+
+    vtu = nominal_mesh.write_vtu(tmp_path / "m.vtu")
+    assert main(["export", "--mesh", str(vtu), "--kind", "nominal", "--out",
+                 str(tmp_path / "c.inp"), "--json"]) == 0
+    n_modes = json.loads(capsys.readouterr().out)["n_modes"]
+    axial = find_axial_modes(nominal_mesh, Material.from_params(chisel), n_axial=4)
+    assert axial.axial[3] + 1 < n_modes <= axial.modes.n_modes + 2

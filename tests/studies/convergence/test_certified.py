@@ -9,7 +9,9 @@ import numpy as np
 import pytest
 import tolerances as tol
 from chisel.geometry import ChiselParams
-from chisel.studies.convergence.certified import dof_exponent, richardson_error
+from chisel.geometry.source import parametric_source
+from chisel.studies.convergence.certified import richardson_bound
+from chisel.studies.convergence.richardson import observed_order
 
 #: A stubby clamped cylinder (Ø10 × 25 mm): singular clamp rim, cheap meshes (the drawing's
 #: grooves shortened to fit its 10 mm shank; the cylinder kinds do not use them).
@@ -55,23 +57,32 @@ def test_singular_edges_of_cylinders_follow_their_steps():
     assert stepped.count("reentrant") == steps > 0  # one re-entrant circle per step
 
 
-def test_dof_exponent_recovers_a_known_rate_and_rejects_oscillation():
-    dofs = np.array([1e4, 3e4, 9e4])
-    q = 0.5  # below the cap Q_CAP: the estimate is then exact up to SAFETY
-    values = 100.0 + 5.0 * dofs ** (-q)
-    assert dof_exponent(dofs, values) == pytest.approx(q, rel=1e-9)
-    error, order, asymptotic = richardson_error(dofs, values)
-    assert asymptotic and order == pytest.approx(3 * q)
-    assert error == pytest.approx(2.0 * 5.0 * dofs[-1] ** (-q), rel=1e-9)  # SAFETY × truth
-    assert dof_exponent(dofs, np.array([1.0, 0.5, 0.7])) is None
-    fast = 100.0 + 5.0 * dofs ** (-2.0)  # order 6 in h: estimated with the capped order 2
-    assert richardson_error(dofs, fast)[0] > 2.0 * 5.0 * dofs[-1] ** (-2.0)
+def test_the_order_of_unequal_levels_is_recovered_and_oscillation_rejected():
+    h = np.array([6.0, 3.7, 2.1])  # unequal ratios: the order is found by bisection
+    p = 1.5  # below the cap ORDER_CAP: the estimate is then exact up to SAFETY
+    values = 100.0 + 5.0 * h**p
+    assert observed_order(h, values, bracket=(1.0, 8.0))[0] == pytest.approx(p, rel=1e-9)
+    error, order, asymptotic = richardson_bound(h, values)
+    assert asymptotic and order == pytest.approx(p)
+    assert error == pytest.approx(2.0 * 5.0 * h[-1] ** p, rel=1e-9)  # SAFETY × the truth
+    assert np.isnan(observed_order(h, np.array([1.0, 0.5, 0.7]), bracket=(1.0, 8.0))[0])
+    fast = 100.0 + 5.0 * h**6  # order 6: estimated with the capped order 2, a larger bar
+    assert richardson_bound(h, fast)[0] > 2.0 * 5.0 * h[-1] ** 6
+
+
+def test_equal_ratios_give_the_closed_form_order():
+    h = 6.0 / np.sqrt(2.0) ** np.arange(3)
+    values = 3.0 + 0.7 * h**2.4
+    closed = np.log((values[0] - values[1]) / (values[1] - values[2])) / np.log(np.sqrt(2.0))
+    assert observed_order(h, values)[0] == pytest.approx(closed, rel=1e-12)
+    assert observed_order(h, values, bracket=(1.0, 8.0))[0] == pytest.approx(2.4, rel=1e-9)
 
 
 def _mesh(p, h_mm, *, graded=True, kind="uniform_cylinder"):
     from chisel.geometry.graded_mesh import Grading, build_graded_mesh
 
-    return build_graded_mesh(p, h_mm=h_mm, kind=kind, grading=Grading() if graded else None)
+    return build_graded_mesh(parametric_source(p, kind), h_mm=h_mm,
+                             grading=Grading() if graded else None)
 
 
 @pytest.mark.slow
@@ -130,14 +141,15 @@ def short_cylinder(tmp_path_factory):
     reference = clamped_cylinder_hz(radius=0.005, length=0.025, youngs_modulus=mat.youngs_modulus,
                                     poisson_ratio=mat.poisson_ratio, density=mat.density)
     options = CertifyOptions(h0_mm=6.0, rtol=1e-3, n_axial=1, max_levels=3)
-    certified = certify_axial(SHORT, kind="uniform_cylinder", options=options, cache_dir=cache)
+    certified = certify_axial(parametric_source(SHORT, "uniform_cylinder"), options=options,
+                              cache_dir=cache).frequencies
 
     def solve(mesh, curved=True):
         found = find_axial_modes(skfem_mesh(mesh, curved=curved), mat, n_axial=1)
         return found.n_dofs, float(found.axial_frequencies_hz[0])
 
-    finest = graded_mesh(SHORT, h_mm=certified.levels[-1].h_mm, kind="uniform_cylinder",
-                         cache_dir=cache)
+    finest = graded_mesh(parametric_source(SHORT, "uniform_cylinder"),
+                         h_mm=certified.levels[-1].h_mm, cache_dir=cache)
     return {"reference": float(reference[0]), "certified": certified,
             "graded": [(lv.dofs, float(lv.axial_hz[0])) for lv in certified.levels],
             "straight": solve(finest, curved=False),
@@ -183,7 +195,8 @@ def test_certified_interval_contains_the_exact_answer_at_zero_poisson_ratio(tmp_
     p = replace(SHORT, poisson_ratio=0.0)  # ν = 0: the rod is exact, f = √(E/ρ) / (4L)
     exact = math.sqrt(p.youngs_modulus_pa / p.density_kg_m3) / (4.0 * p.total_length_mm * 1e-3)
     options = CertifyOptions(h0_mm=8.0, rtol=1e-3, n_axial=1, max_levels=3)
-    result = certify_axial(p, kind="uniform_cylinder", options=options, cache_dir=tmp_path)
+    result = certify_axial(parametric_source(p, "uniform_cylinder"), options=options,
+                           cache_dir=tmp_path).frequencies
     f, error = result.frequencies_hz[0], result.errors_hz[0]
     assert abs(f - exact) <= error, f"{f} ± {error} Hz misses the exact {exact} Hz"
     assert error < tol.CERTIFIED_EXACT_BAR_REL * f  # a real bound, not a vacuous one
@@ -208,22 +221,23 @@ def test_bad_rtol_requests_exit_2_before_any_work(argv, capsys):
 ])
 def test_compare_certifies_by_default(argv, rtol):
     from chisel.studies.cli import build_parser
-    from chisel.studies.cli.certified import compare_options
+    from chisel.studies.cli.compare import compare_options
+    from chisel.studies.compare import STUDY_RTOL
     from chisel.studies.convergence.certified import CertifyOptions
-    from chisel.studies.study import STUDY_RTOL
 
-    options = compare_options(build_parser().parse_args(argv))
+    options = compare_options(build_parser().parse_args(argv), 6.0)
     if rtol is None:
-        assert options is None
+        assert options.h_mm == 3.0  # one graded level, no error bar
     else:
-        assert options.rtol == (STUDY_RTOL if rtol == "study" else rtol)
-        assert options.h0_mm == CertifyOptions().h0_mm
+        assert options.h_mm is None
+        assert options.certify.rtol == (STUDY_RTOL if rtol == "study" else rtol)
+        assert options.certify.h0_mm == CertifyOptions().h0_mm
     coarse = [*argv, "--h0-mm", "12"]
     if rtol is None:  # nothing certified: the level option is refused, not ignored
         with pytest.raises(ValueError, match="--no-certify"):
-            compare_options(build_parser().parse_args(coarse))
+            compare_options(build_parser().parse_args(coarse), 6.0)
     else:
-        assert compare_options(build_parser().parse_args(coarse)).h0_mm == 12.0
+        assert compare_options(build_parser().parse_args(coarse), 6.0).certify.h0_mm == 12.0
 
 
 @pytest.mark.parametrize("argv", [["modes", "--model", "3d", "--h0-mm", "4"],
@@ -234,7 +248,7 @@ def test_level_options_without_certification_exit_2(argv, capsys):
 
     assert main(argv) == 2
     err = capsys.readouterr().err
-    assert "--h0-mm and --max-levels" in err and len(err.strip().splitlines()) == 1
+    assert "shape the certified 3D sequence" in err and len(err.strip().splitlines()) == 1
 
 
 def test_compare_refuses_an_rtol_it_cannot_honour(capsys):
@@ -244,18 +258,23 @@ def test_compare_refuses_an_rtol_it_cannot_honour(capsys):
     assert "cannot be combined with --no-certify" in capsys.readouterr().err
 
 
-def test_gap_sign_is_resolved_only_when_the_interval_excludes_zero():
-    from chisel.studies.convergence.certified import CertifiedFrequencies, certified_gaps
+def _row(f3d, error, rods):
+    from chisel.studies.comparison import AxialRow, RodName
 
-    result = CertifiedFrequencies(
-        levels=(), frequencies_hz=np.array([990.0, 1003.0]), errors_hz=np.array([2.0, 5.0]),
-        orders=np.array([2.0, 2.0]), asymptotic=np.array([True, True]), rtol=1e-2,
-        converged=True, stop_reason="rtol reached")
-    low, high = certified_gaps(np.array([1000.0, 1000.0]), result)
-    assert low.gap == pytest.approx(-0.01) and low.gap_error == pytest.approx(0.002)
-    assert low.sign_resolved and not high.sign_resolved  # +0.3 % ± 0.5 %
-    with pytest.raises(ValueError, match="1D frequencies"):
-        certified_gaps(np.array([1000.0]), result)
+    return AxialRow(mode=1, f3d_hz=f3d, f3d_error_hz=error,
+                    rods_hz=dict(zip(RodName, rods, strict=True)), mac=1.0, mode_index_3d=9,
+                    modes_3d=(9,), axial_energy_fraction=1.0, neighbours_3d=(None, None))
+
+
+def test_gap_sign_is_resolved_only_when_the_interval_excludes_zero():
+    from chisel.studies.comparison import RodName
+
+    low, high = _row(990.0, 2.0, (1000.0, None, 1000.0)), _row(1003.0, 5.0, (1000.0, None, 1000.0))
+    assert low.gap(RodName.PAPER) == pytest.approx(-0.01)
+    assert low.gap_error(RodName.PAPER) == pytest.approx(0.002)
+    assert low.sign_resolved(RodName.SLICED) and not high.sign_resolved(RodName.SLICED)
+    assert low.gap(RodName.NOMINAL) is None and low.sign_resolved(RodName.NOMINAL) is None
+    assert _row(990.0, None, (1000.0, None, 1000.0)).gap_error(RodName.PAPER) is None
 
 
 @pytest.mark.slow
@@ -276,34 +295,10 @@ def test_calculix_c3d10_on_the_curved_mesh_matches_our_curved_p2(tmp_path):
 def test_certified_text_and_json_carry_every_level_and_error_bar(short_cylinder):
     import json
 
-    from chisel.studies.cli.certified import certified_text
+    from chisel.studies.cli.modes import certified_text
 
-    data = json.loads(json.dumps(short_cylinder["certified"].to_dict()))  # JSON-clean
+    certified = short_cylinder["certified"]
+    data = json.loads(json.dumps(certified.to_dict()))  # JSON-clean
     assert [lv["dofs"] for lv in data["levels"]] == [n for n, _ in short_cylinder["graded"]]
-    text = certified_text(data)
+    text = certified_text(certified)
     assert f"{data['errors_hz'][0]:.2f}" in text and data["stop_reason"] in text
-
-
-def test_report_prints_each_certified_frequency_gap_and_sign_from_the_result():
-    from chisel.studies.convergence.certified import (
-        CertifiedComparison,
-        CertifiedFrequencies,
-        CertifiedLevel,
-        certified_gaps,
-    )
-    from chisel.studies.report.markdown import _certified_lines
-
-    level = CertifiedLevel(h_mm=3.0, dofs=1000, axial_hz=np.array([990.0, 1003.0]),
-                           mesh_seconds=1.0, solve_seconds=1.0, volume_rel_error=-1e-5)
-    f = CertifiedFrequencies(
-        levels=(level,) * 3, frequencies_hz=np.array([990.0, 1003.0]),
-        errors_hz=np.array([2.0, 5.0]), orders=np.array([2.0, 2.0]),
-        asymptotic=np.array([True, True]), rtol=5e-4, converged=False, stop_reason="test")
-    c = CertifiedComparison(frequencies=f, gaps_paper_rod=certified_gaps(np.full(2, 1e3), f),
-                            gaps_converged_rod=certified_gaps(np.full(2, 995.0), f))
-    text = "\n".join(_certified_lines(c))
-    assert "990.0 ± 2.0" in text and "1003.0 ± 5.0" in text
-    assert "-1.000 % ± 0.200 %" in text and "+0.300 % ± 0.500 %" in text  # vs the paper rod
-    row = next(line for line in text.splitlines() if "1003.0 ±" in line)
-    assert row.count("NO") == 1 and row.count("yes") == 1  # +0.3 ± 0.5 %, +0.80 ± 0.50 %
-    assert _certified_lines(None) == []  # a quick study has no certified block

@@ -10,8 +10,7 @@ from chisel.studies.cli import main
 from chisel.studies.sweep.analysis import indices_of
 from chisel.studies.sweep.design import design_cases, unit_coordinates, unit_points
 from chisel.studies.sweep.spec import load_spec, parse_spec
-
-from tests.tolerances import SALIB_CONF_FACTOR
+from tolerances import SALIB_CONF_FACTOR
 
 
 def _spec(**sweep):

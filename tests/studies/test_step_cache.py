@@ -22,7 +22,7 @@ from chisel.studies.codec import decode, encode
 from chisel.studies.report.output import LOCK_NAME
 from chisel.studies.steps import StepCache
 
-HERE = Path(__file__).parent
+HERE = Path(__file__).parents[1]
 STUDY = HERE / "reliability_study.py"
 SEEDS = (1, 2, 3)  #: kill-test seeds
 VARYING = ("computed", "rejected")  #: results that say what was recomputed, not what was found

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 from chisel.fem3d.mesh import box_tet_mesh
 from chisel.geometry.cache import MeshCache, cache_key
+from chisel.geometry.source import parametric_source
 from chisel.studies.cli import main
 
 KIND, MESHER, H_MM = "uniform_cylinder", "gmsh", 8.0  #: the cheapest real mesh
@@ -54,7 +55,7 @@ def test_a_second_process_waits_for_the_builder_and_uses_its_entry(chisel, tmp_p
         cache.lock_path(key).unlink()
 
     threading.Thread(target=other_process_finishes).start()
-    mesh = mesh_module.mesh_solid(chisel, h_mm=H_MM, kind=KIND, mesher=MESHER,
+    mesh = mesh_module.mesh_solid(parametric_source(chisel, KIND), h_mm=H_MM, mesher=MESHER,
                                   cache_dir=tmp_path)
     assert counted == [], "built its own instead of waiting"
     np.testing.assert_array_equal(mesh.tets, theirs.tets)
