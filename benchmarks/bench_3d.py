@@ -17,39 +17,39 @@ from __future__ import annotations
 
 import argparse
 import json
-import statistics
-import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
+
+from harness import median_runs, peak_mb
 
 HERE = Path(__file__).resolve()
 ESTIMATES_HZ = (5640.0, 16920.0, 26810.0, 39530.0)  #: the paper's Table 1: only the cutoff
 
 
-def _peak_mb() -> float:
-    text = Path("/proc/self/status").read_text()
-    return int(text.split("VmHWM:")[1].split()[0]) / 1024.0
+def _source():
+    from chisel.geometry import ChiselParams
+    from chisel.geometry.source import parametric_source
+
+    return parametric_source(ChiselParams())
 
 
 def child_ours(h_mm: float, cache: str, factorization: str) -> dict:
     """One P2 axial analysis (what ``chisel modes --model 3d`` does), timed."""
     from chisel.fem3d.axial import find_axial_modes
     from chisel.fem3d.forms import Material
-    from chisel.geometry import ChiselParams
     from chisel.geometry.mesh import mesh_solid
 
-    p = ChiselParams()
-    mesh = mesh_solid(p, h_mm=h_mm, cache_dir=cache)
+    source = _source()
+    mesh = mesh_solid(source, h_mm=h_mm, cache_dir=cache)
     start = time.perf_counter()
-    result = find_axial_modes(mesh, Material.from_params(p), estimates_hz=ESTIMATES_HZ,
-                              factorization=factorization)
+    result = find_axial_modes(mesh, Material.from_params(source.params),
+                              estimates_hz=ESTIMATES_HZ, factorization=factorization)
     total = time.perf_counter() - start
-    return {"nodes": mesh.n_points, "tets": mesh.n_tets, "dofs": result.n_dofs,
-            "n_modes": len(result.frequencies_hz), "axial_index": list(result.axial),
+    return {"nodes": mesh.n_points, "tets": mesh.n_tets, "dofs": result.modes.n_dofs,
+            "n_modes": result.modes.n_modes, "axial_index": list(result.axial),
             "axial_hz": result.axial_frequencies_hz.tolist(), "total_s": total,
-            "peak_mb": _peak_mb(), **result.info}
+            "peak_mb": peak_mb(), **result.info}
 
 
 def child_ccx(h_mm: float, cache: str, n_modes: int, threads: int) -> dict:
@@ -57,54 +57,38 @@ def child_ccx(h_mm: float, cache: str, n_modes: int, threads: int) -> dict:
     from chisel.fem3d.calculix import run_ccx, write_inp
     from chisel.fem3d.forms import Material
     from chisel.fem3d.mesh import skfem_mesh
-    from chisel.geometry import ChiselParams
     from chisel.geometry.mesh import mesh_solid
 
-    p = ChiselParams()
-    m = skfem_mesh(mesh_solid(p, h_mm=h_mm, cache_dir=cache))
+    source = _source()
+    m = skfem_mesh(mesh_solid(source, h_mm=h_mm, cache_dir=cache))
     work = Path(tempfile.mkdtemp(prefix="bench_ccx_"))
-    inp = write_inp(work / "chisel.inp", m, Material.from_params(p), order=2, n_modes=n_modes)
+    inp = write_inp(work / "chisel.inp", m, Material.from_params(source.params), order=2,
+                    n_modes=n_modes)
     run = run_ccx(inp, threads=threads)
     return {"total_s": run.seconds, "peak_mb": run.peak_rss_mb,
             "frequencies_hz": run.frequencies_hz.tolist()}
 
 
-def _spawn(*args: str) -> dict:
-    out = subprocess.run([sys.executable, str(HERE), "--child", *args], capture_output=True,
-                         text=True, check=True)
-    return json.loads(out.stdout.strip().splitlines()[-1])
-
-
-def _median_runs(repeat: int, *args: str) -> dict:
-    runs = [_spawn(*args) for _ in range(repeat)]
-    out = dict(runs[-1])
-    for key, value in runs[-1].items():
-        if key.endswith(("_s", "_mb")) and isinstance(value, float):
-            out[key] = statistics.median(r[key] for r in runs)
-    return out
-
-
 def _mesh_times(h_mm: float, cache: str) -> tuple[float, float]:
-    from chisel.geometry import ChiselParams
     from chisel.geometry.mesh import mesh_solid
 
     start = time.perf_counter()
-    mesh_solid(ChiselParams(), h_mm=h_mm, cache_dir=cache)
+    mesh_solid(_source(), h_mm=h_mm, cache_dir=cache)
     built = time.perf_counter() - start
     start = time.perf_counter()
-    mesh_solid(ChiselParams(), h_mm=h_mm, cache_dir=cache)
+    mesh_solid(_source(), h_mm=h_mm, cache_dir=cache)
     return built, time.perf_counter() - start
 
 
 def bench_size(h_mm: float, cache: str, args: argparse.Namespace) -> dict:
     """Mesh, our solve and ccx's at one size."""
     mesh_s, cached_s = _mesh_times(h_mm, cache)
-    ours = _median_runs(args.repeat, "ours", str(h_mm), cache, "pardiso")
-    ccx = {n: _median_runs(args.repeat, "ccx", str(h_mm), cache, str(ours["n_modes"]), str(n))
-           for n in args.threads}
+    ours = median_runs(HERE, args.repeat, "ours", str(h_mm), cache, "pardiso")
+    ccx = {n: median_runs(HERE, args.repeat, "ccx", str(h_mm), cache, str(ours["n_modes"]),
+                          str(n)) for n in args.threads}
     row = {"h_mm": h_mm, "mesh_s": mesh_s, "mesh_cached_s": cached_s, "ours": ours, "ccx": ccx}
     if args.superlu:
-        row["superlu"] = _median_runs(args.repeat, "ours", str(h_mm), cache, "superlu")
+        row["superlu"] = median_runs(HERE, args.repeat, "ours", str(h_mm), cache, "superlu")
     return row
 
 

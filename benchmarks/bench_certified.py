@@ -29,30 +29,30 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
-import statistics
-import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
 
+from harness import load_line, median_runs, peak_mb, spawn
+
 HERE = Path(__file__).resolve()
 
 
-def _peak_mb() -> float:
-    text = Path("/proc/self/status").read_text()
-    return int(text.split("VmHWM:")[1].split()[0]) / 1024.0
+def _source():
+    from chisel.geometry import ChiselParams
+    from chisel.geometry.source import parametric_source
+
+    return parametric_source(ChiselParams())
 
 
 def child_ours(rtol: float, cache: str) -> dict:
     """One certified run (what ``chisel modes --model 3d --rtol`` does), timed."""
-    from chisel.geometry import ChiselParams
     from chisel.studies.convergence.certified import CertifyOptions, certify_axial
 
     start = time.perf_counter()
-    result = certify_axial(ChiselParams(), options=CertifyOptions(rtol=rtol), cache_dir=cache)
-    return {"wall_s": time.perf_counter() - start, "peak_mb": _peak_mb(), **result.to_dict()}
+    result = certify_axial(_source(), options=CertifyOptions(rtol=rtol), cache_dir=cache)
+    return {"wall_s": time.perf_counter() - start, "peak_mb": peak_mb(),
+            **result.frequencies.to_dict()}
 
 
 def _ccx(m, n_modes: int) -> dict:
@@ -74,37 +74,16 @@ def child_ccx(h_mm: float, graded: bool, cache: str) -> dict:
     from chisel.fem3d.axial import find_axial_modes
     from chisel.fem3d.forms import Material
     from chisel.fem3d.mesh import skfem_mesh
-    from chisel.geometry import ChiselParams
     from chisel.geometry.graded_mesh import Grading, graded_mesh
 
-    p = ChiselParams()
-    m = skfem_mesh(graded_mesh(p, h_mm=h_mm, grading=Grading() if graded else None,
+    source = _source()
+    m = skfem_mesh(graded_mesh(source, h_mm=h_mm, grading=Grading() if graded else None,
                                cache_dir=cache))
-    found = find_axial_modes(m, Material.from_params(p))
-    run = _ccx(m, len(found.frequencies_hz))
+    found = find_axial_modes(m, Material.from_params(source.params))
+    run = _ccx(m, found.modes.n_modes)
     axial = [run["frequencies_hz"][k] for k in found.axial]
-    return run | {"axial_hz": axial, "dofs": found.n_dofs, "ours_hz":
+    return run | {"axial_hz": axial, "dofs": found.modes.n_dofs, "ours_hz":
                   found.axial_frequencies_hz.tolist(), "h_mm": h_mm}
-
-
-def _load(when: str) -> str:
-    one, five, _ = os.getloadavg()
-    return (f"machine load {when}: {one:.1f} (1 min), {five:.1f} (5 min) on "
-            f"{os.cpu_count()} cores: above about 0, other work makes the times indicative")
-
-
-def _spawn(*args: str) -> dict:
-    out = subprocess.run([sys.executable, str(HERE), "--child", *args], capture_output=True,
-                         text=True, check=True)
-    return json.loads(out.stdout.strip().splitlines()[-1])
-
-
-def _median(repeat: int, *args: str) -> dict:
-    runs = [_spawn(*args) for _ in range(repeat)]
-    out = dict(runs[-1])
-    for key in ("wall_s", "peak_mb"):
-        out[key] = statistics.median(r[key] for r in runs)
-    return out
 
 
 def ccx_to_accuracy(cache: str, stop: float, max_dofs: int) -> list[dict]:
@@ -112,7 +91,7 @@ def ccx_to_accuracy(cache: str, stop: float, max_dofs: int) -> list[dict]:
     rows: list[dict] = []
     h = 6.0
     while True:
-        rows.append(_spawn("ccx", str(h), "uniform", cache))
+        rows.append(spawn(HERE, "ccx", str(h), "uniform", cache))
         if len(rows) >= 2:
             change = max(abs(a / b - 1) for a, b in zip(rows[-1]["axial_hz"],
                                                           rows[-2]["axial_hz"], strict=True))
@@ -209,20 +188,20 @@ def main() -> None:
         return
     cache = args.cache or tempfile.mkdtemp(prefix="bench_certified_cache_")
     if not args.cache:
-        _spawn("ours", str(args.rtol), cache)  # builds the mesh cache
-    print(_load("before"), flush=True)
-    ours = _median(args.repeat, "ours", str(args.rtol), cache)
+        spawn(HERE, "ours", str(args.rtol), cache)  # builds the mesh cache
+    print(load_line("before"), flush=True)
+    ours = median_runs(HERE, args.repeat, "ours", str(args.rtol), cache)
     print(report_ours(ours), flush=True)
     finest = ours["levels"][-1]["h_mm"]
-    print(report_same(ours, _spawn("ccx", str(finest), "graded", cache)), flush=True)
+    print(report_same(ours, spawn(HERE, "ccx", str(finest), "graded", cache)), flush=True)
     if args.fine:
-        fine = [_spawn("ccx", str(finest / math.sqrt(2.0) ** j), "graded", cache)
+        fine = [spawn(HERE, "ccx", str(finest / math.sqrt(2.0) ** j), "graded", cache)
                 for j in range(1, args.fine + 1)]
         print(report_fine(ours, fine), flush=True)
     if not args.skip_uniform:
         uniform = ccx_to_accuracy(cache, args.stop, args.max_dofs)
         print(report_uniform(ours, uniform), flush=True)
-    print(_load("after"), flush=True)
+    print(load_line("after"), flush=True)
 
 
 if __name__ == "__main__":

@@ -35,6 +35,7 @@ from chisel.damping.records import RawRecord, prepare
 from chisel.fem3d.gauge import bridge_vector
 from chisel.fem3d.response import modal_response, relative_change, sample_times
 from chisel.geometry import ChiselParams
+from chisel.geometry.source import parametric_source
 from chisel.studies.damping_law import DampingLawOptions, paper_law
 from chisel.studies.measurement import Simulate3DOptions, measure, solve_solid
 
@@ -61,7 +62,7 @@ def speed(p, solid, options) -> None:
     y = r.output(row, sample_times(o.duration, o.sample_rate))
     modal_s = time.perf_counter() - start
     start = time.perf_counter()
-    measure(p, solid, o, DampingLawOptions())
+    measure(parametric_source(p), solid, o, DampingLawOptions())
     whole_s = time.perf_counter() - start
     start = time.perf_counter()
     gauge_strain_response(chisel_rod(p), law, duration=20e-3)
@@ -113,7 +114,7 @@ def procedure(p, solid, options, *, eccentric_mm: float, bridge: str, rod: bool 
     """Identify one simulated record (3D bridge, or the 1D rod's beside it); compare."""
     o = replace(options, eccentric_mm=eccentric_mm, bridge=bridge, duration=20e-3,
                 check_cutoff=False)
-    m = measure(p, solid, o, DampingLawOptions())
+    m = measure(parametric_source(p), solid, o, DampingLawOptions())
     record = prepare(daq_record(m.time, m.strain_1d if rod else m.strain, seed=1))
     result = identify(  # the paper identified two modes (eq. 5.4 uses ω1*, ω2*)
         record, IdentifyOptions(n_modes=2, f_max_hz=options.cutoff_hz))
@@ -178,7 +179,7 @@ def main() -> None:
     options = Simulate3DOptions(h_mm=args.h_mm, cutoff_hz=args.cutoff_hz,
                                 cache_dir=tempfile.gettempdir() + "/chisel-bench-cache")
     start = time.perf_counter()
-    solid = solve_solid(p, options)  # every mode up to 2 x cutoff
+    solid = solve_solid(parametric_source(p), options)  # every mode up to 2 x cutoff
     print(f"chisel, gmsh h = {args.h_mm} mm, P2: {solid.assembly.n_dofs} dofs, "
           f"{int((solid.modes.frequencies_hz < solid.top_hz).sum())} modes below "
           f"{solid.top_hz:.0f} Hz solved in {time.perf_counter() - start:.1f} s")

@@ -18,6 +18,7 @@ from concurrent.futures import ProcessPoolExecutor
 
 from chisel.geometry import ChiselParams
 from chisel.geometry.mesh import MESHERS, build_mesh, mesh_report
+from chisel.geometry.source import parametric_source
 from chisel.studies.report.output import format_table
 
 
@@ -27,7 +28,7 @@ def _run(mesher: str, kind: str, h_mm: float) -> dict[str, float]:
 
     p = ChiselParams()
     start = time.perf_counter()
-    mesh = build_mesh(p, h_mm=h_mm, kind=kind, mesher=mesher)
+    mesh = build_mesh(parametric_source(p, kind), h_mm=h_mm, mesher=mesher)
     seconds = time.perf_counter() - start
     report = mesh_report(mesh, p, kind)
     return {"nodes": report.nodes, "tets": report.tets, "seconds": seconds,

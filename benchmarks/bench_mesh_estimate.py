@@ -24,8 +24,9 @@ def child(h_mm: float) -> dict:
     import numpy as np
     from chisel.geometry import ChiselParams
     from chisel.geometry.mesh import build_mesh
+    from chisel.geometry.source import parametric_source
 
-    mesh = build_mesh(ChiselParams(), h_mm=h_mm, kind="drawing", mesher="pytetwild")
+    mesh = build_mesh(parametric_source(ChiselParams()), h_mm=h_mm, mesher="pytetwild")
     edges = np.unique(np.sort(mesh.tets[:, [0, 1, 0, 2, 0, 3, 1, 2, 1, 3, 2, 3]].reshape(-1, 2),
                               axis=1), axis=0)
     peak_kb = int(Path("/proc/self/status").read_text().split("VmHWM:")[1].split()[0])
@@ -44,6 +45,8 @@ def main() -> None:
         return
     from chisel.geometry import ChiselParams
     from chisel.geometry.mesh import estimate_mesh
+    from chisel.geometry.source import parametric_source
+    from chisel.studies.memory import meshing_gb
 
     print(f"{'h [mm]':>7} {'nodes est/meas':>20} {'edges est/meas':>20} {'tets est/meas':>20} "
           f"{'mesh GB est/meas':>20}")
@@ -51,9 +54,9 @@ def main() -> None:
         out = subprocess.run([sys.executable, str(HERE), "--child", str(h)], check=True,
                              capture_output=True, text=True).stdout
         got = json.loads(out.strip().splitlines()[-1])
-        est = estimate_mesh(ChiselParams(), h_mm=h)
+        est = estimate_mesh(parametric_source(ChiselParams()), h_mm=h)
         cells = [(est.nodes, got["nodes"]), (est.edges, got["edges"]), (est.tets, got["tets"]),
-                 (est.meshing_gb, got["peak_gb"])]
+                 (meshing_gb(est.nodes), got["peak_gb"])]
         print(f"{h:7g} " + " ".join(f"{e:>9.4g}/{m:<7.4g}({e / m:4.2f})" for e, m in cells))
 
 

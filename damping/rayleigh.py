@@ -24,6 +24,23 @@ import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 
 
+class NaturalFrequencies:
+    """ω and f of modes whose ``eigenvalues`` are ω² [rad²/s²]: the 1D and the 3D modal
+    results share it (a mixin of their frozen dataclasses)."""
+
+    eigenvalues: NDArray[np.float64]  #: ω² [rad²/s²], ascending, (n_modes,)
+
+    @property
+    def omega(self) -> NDArray[np.float64]:
+        """Natural circular frequencies ω [rad/s]."""
+        return np.sqrt(self.eigenvalues)
+
+    @property
+    def frequencies_hz(self) -> NDArray[np.float64]:
+        """Natural frequencies f = ω/2π [Hz]."""
+        return self.omega / (2.0 * math.pi)
+
+
 @dataclass(frozen=True)
 class RayleighCoefficients:
     """α [1/s] and β [s] of C = αM + βK."""

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 from chisel.damping import RayleighCoefficients, state_space_eigenvalues
+from chisel.damping.rayleigh import NaturalFrequencies
 from chisel.fem1d.rod import Rod
 from numpy.typing import NDArray
 
@@ -25,21 +26,11 @@ _MAX_RQI = 20  #: Rayleigh-quotient iterations per mode (3–5 reach machine pre
 
 
 @dataclass(frozen=True)
-class RodModes:
-    """Undamped modes of a rod."""
+class RodModes(NaturalFrequencies):
+    """Undamped modes of a rod (``omega``, ``frequencies_hz``: :class:`NaturalFrequencies`)."""
 
     eigenvalues: NDArray[np.float64]  #: ω² [rad²/s²], ascending, (n_modes,)
     shapes: NDArray[np.float64]  #: (n_dofs, n_modes), M-orthonormal (φᵀMφ = I)
-
-    @property
-    def omega(self) -> NDArray[np.float64]:
-        """Natural circular frequencies ω [rad/s]."""
-        return np.sqrt(self.eigenvalues)
-
-    @property
-    def frequencies_hz(self) -> NDArray[np.float64]:
-        """Natural frequencies f = ω/2π [Hz]."""
-        return self.omega / (2.0 * math.pi)
 
 
 def rod_modes(rod: Rod, n_modes: int | None = None) -> RodModes:

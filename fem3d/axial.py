@@ -33,7 +33,6 @@ from chisel.fem3d.classify import AXIAL_MIN, ModeClasses, classify_modes
 from chisel.fem3d.forms import Material
 from chisel.fem3d.modal import (
     Assembly,
-    AxialProfiles,
     ModalSolveError,
     Modes3D,
     assemble,
@@ -62,59 +61,11 @@ class AxialModes:
     info: dict[str, Any] = field(default_factory=dict)  #: wall times [s] and rounds
 
     @property
-    def frequencies_hz(self) -> NDArray[np.float64]:
-        """All computed frequencies [Hz], (n_modes,)."""
-        return self.modes.frequencies_hz
-
-    @property
-    def eigenvalues(self) -> NDArray[np.float64]:
-        """All computed ω² [rad²/s²], (n_modes,)."""
-        return self.modes.eigenvalues
-
-    @property
     def axial_frequencies_hz(self) -> NDArray[np.float64]:
         """The first n axial frequencies [Hz], (n_axial,): √(Σ e_i ω_i² / Σ e_i) per group."""
         e, w2 = self.classes.axial_energy_fraction, self.modes.eigenvalues
         omega = [math.sqrt((e[list(g)] @ w2[list(g)]) / e[list(g)].sum()) for g in self.groups]
         return np.array(omega) / (2.0 * math.pi)
-
-    @property
-    def kinds(self) -> tuple[str, ...]:
-        """Kind of every computed mode."""
-        return self.classes.kinds
-
-    @property
-    def axial_energy_fraction(self) -> NDArray[np.float64]:
-        """e_z of every computed mode [-]."""
-        return self.classes.axial_energy_fraction
-
-    @property
-    def residuals(self) -> NDArray[np.float64]:
-        """‖Kx − ω²Mx‖ / ‖Kx‖ of every computed mode [-]."""
-        return self.modes.residuals
-
-    @property
-    def n_dofs(self) -> int:
-        """Free degrees of freedom."""
-        return self.modes.n_dofs
-
-    @property
-    def mesh(self) -> Any:
-        """The skfem mesh [m]."""
-        return self.modes.mesh
-
-    @property
-    def basis(self) -> Any:
-        """The vector skfem basis (dof numbering)."""
-        return self.modes.basis
-
-    def vertex_displacements(self, k: int) -> NDArray[np.float64]:
-        """Mode ``k`` (index into all modes) at the vertices, (n_vertices, 3) [m]."""
-        return self.modes.vertex_displacements(k)
-
-    def axial_profiles(self, n_slabs: int = 100) -> AxialProfiles:
-        """ū_z(z) of every computed mode (:meth:`chisel.fem3d.modal.Modes3D.axial_profiles`)."""
-        return self.modes.axial_profiles(n_slabs)
 
     def to_rows(self) -> list[dict[str, Any]]:
         """One JSON-ready row per computed mode."""
@@ -127,7 +78,7 @@ class AxialModes:
              "circumferential_fraction": float(c.circumferential_fraction[k]),
              "effective_mass_fractions": c.effective_mass_fractions[k].tolist(),
              "residual": float(self.modes.residuals[k])}
-            for k, f in enumerate(self.frequencies_hz)
+            for k, f in enumerate(self.modes.frequencies_hz)
         ]
 
 

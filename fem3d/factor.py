@@ -28,41 +28,17 @@ _SYMMETRIC_INDEFINITE = -2  #: PARDISO matrix type: real symmetric indefinite
 FACTORIZATIONS = ("pardiso", "superlu")
 
 
-def _openblas_libraries() -> list[tuple[Any, Any]]:
-    """(get, set) thread-count functions of every OpenBLAS loaded in this process."""
-    try:
-        with open("/proc/self/maps") as maps:
-            paths = {line.split()[-1] for line in maps if "openblas" in line.lower()}
-    except OSError:
-        return []
-    found = []
-    for path in sorted(paths):
-        lib = ctypes.CDLL(path)
-        for suffix in ("64_", ""):
-            get = getattr(lib, f"scipy_openblas_get_num_threads{suffix}", None)
-            put = getattr(lib, f"scipy_openblas_set_num_threads{suffix}", None)
-            if get is not None and put is not None:
-                found.append((get, put))
-                break
-    return found
-
-
 @contextlib.contextmanager
 def single_threaded_blas() -> Iterator[None]:
-    """Run OpenBLAS (numpy's and scipy's) on one thread inside the block.
+    """Run OpenBLAS (numpy's and scipy's) on one thread inside the block, MKL untouched.
 
-    ARPACK's vector operations are tiny; with OpenBLAS threads spinning beside MKL's on two
-    cores, ``eigsh`` ran 5x slower here (as threadpoolctl would do, but without the package).
+    ARPACK's vector operations are tiny; with OpenBLAS threads spinning beside MKL's
+    (PARDISO's) on two cores, ``eigsh`` ran 5x slower here.
     """
-    libs = _openblas_libraries()
-    before = [get() for get, _ in libs]
-    for _, put in libs:
-        put(1)
-    try:
+    from threadpoolctl import ThreadpoolController
+
+    with ThreadpoolController().select(internal_api="openblas").limit(limits=1):
         yield
-    finally:
-        for (_, put), n in zip(libs, before, strict=True):
-            put(n)
 
 
 def _iparm() -> NDArray[np.int32]:

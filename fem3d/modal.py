@@ -47,6 +47,7 @@ from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
+from chisel.damping.rayleigh import NaturalFrequencies
 from chisel.fem3d import kernels
 from chisel.fem3d.factor import (
     count_eigenvalues_below,
@@ -218,8 +219,9 @@ class AxialProfiles:
 
 
 @dataclass(frozen=True)
-class Modes3D:
-    """Elastic modes of a 3D solid, M-orthonormal (φᵀMφ = I)."""
+class Modes3D(NaturalFrequencies):
+    """Elastic modes of a 3D solid, M-orthonormal (φᵀMφ = I); ``omega`` and
+    ``frequencies_hz`` from :class:`~chisel.damping.rayleigh.NaturalFrequencies`."""
 
     eigenvalues: NDArray[np.float64]  #: ω² [rad²/s²], ascending, (n_modes,)
     shapes: NDArray[np.float64]  #: (basis.N, n_modes), zeros on the clamp dofs
@@ -229,16 +231,6 @@ class Modes3D:
     sigma: float  #: shift of the factorization [rad²/s²]
     rigid_eigenvalues: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
     info: dict[str, Any] = field(default_factory=dict)  #: factorization, solves, timings [s]
-
-    @property
-    def omega(self) -> NDArray[np.float64]:
-        """ω [rad/s]."""
-        return np.sqrt(self.eigenvalues)
-
-    @property
-    def frequencies_hz(self) -> NDArray[np.float64]:
-        """f = ω / 2π [Hz]."""
-        return self.omega / (2.0 * math.pi)
 
     @property
     def n_modes(self) -> int:

@@ -12,6 +12,8 @@ without oversubscribing them.
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
 
 import chisel.geometry.mesh as mesh_module
 import pytest
@@ -116,3 +118,12 @@ def counted(monkeypatch):
 
     monkeypatch.setattr(mesh_module, "build_mesh", build)
     return calls
+
+
+@pytest.fixture
+def live_pid():
+    """The pid of a live process of this host (to hold a lock the test did not take)."""
+    proc = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(120)"])
+    yield proc.pid
+    proc.kill()
+    proc.wait()

@@ -5,16 +5,7 @@ from __future__ import annotations
 import argparse
 
 from chisel.geometry import ChiselParams
-from chisel.studies.cli.options import (
-    add_certify_options,
-    add_damping_options,
-    add_memory_option,
-    add_source_options,
-    certify_options,
-    damping_options,
-    refuse_certify_options,
-    source_from,
-)
+from chisel.studies.cli import options as opts
 from chisel.studies.compare import STUDY_RTOL, CompareOptions
 from chisel.studies.comparison import AxialRow, Comparison, RodName
 from chisel.studies.report.output import format_table, print_json
@@ -35,10 +26,7 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
                         f"default {STUDY_RTOL:g})")
     c.add_argument("--h-mm", type=float, default=None,
                    help="--no-certify: size of the one graded level [mm] (default 3)")
-    add_certify_options(c)
-    add_damping_options(c)
-    add_memory_option(c)
-    add_source_options(c, kind=True)
+    opts.add_solid_command_options(c, certify=True, damping=True)
     c.set_defaults(func=run)
 
 
@@ -48,17 +36,17 @@ def compare_options(args: argparse.Namespace, bound_gb: float) -> CompareOptions
 
     n_axial = args.n_axial if args.n_axial is not None else CompareOptions().n_axial
     if args.no_certify:
-        refuse_certify_options(args, "they cannot be combined with --no-certify")
+        opts.refuse_certify_options(args, "they cannot be combined with --no-certify")
         h_mm = DEFAULT_H_MM if args.h_mm is None else args.h_mm
         return CompareOptions(n_axial=n_axial, h_mm=h_mm,
-                              budget=not args.no_budget, damping=damping_options(args))
+                              budget=not args.no_budget, damping=opts.damping_options(args))
     if args.h_mm is not None:
         raise ValueError("--h-mm sizes the one level of --no-certify; the certified sequence "
                          "starts at --h0-mm")
-    certify = certify_options(args, rtol=args.rtol or STUDY_RTOL, n_axial=n_axial,
+    certify = opts.certify_options(args, rtol=args.rtol or STUDY_RTOL, n_axial=n_axial,
                               max_memory_gb=bound_gb)
     return CompareOptions(n_axial=n_axial, certify=certify, budget=not args.no_budget,
-                          damping=damping_options(args))
+                          damping=opts.damping_options(args))
 
 
 def run(args: argparse.Namespace, params: ChiselParams) -> int:
@@ -68,7 +56,7 @@ def run(args: argparse.Namespace, params: ChiselParams) -> int:
 
     bound = memory_bound(args.max_memory_gb)
     options = compare_options(args, bound)
-    source = source_from(args, params)
+    source = opts.source_from(args, params)
     if options.h_mm is None:
         check_certified(source, h0_mm=options.certify.h0_mm, bound_gb=bound)
     else:

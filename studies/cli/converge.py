@@ -8,13 +8,7 @@ from pathlib import Path
 
 import numpy as np
 from chisel.geometry import ChiselParams
-from chisel.studies.cli.options import (
-    add_source_options,
-    default_arg,
-    default_of,
-    options_from,
-    source_from,
-)
+from chisel.studies.cli import options as opts
 from chisel.studies.cli.progress import command_progress
 from chisel.studies.convergence.nested import Sweep3DOptions
 from chisel.studies.convergence.richardson import ConvergenceResult
@@ -38,10 +32,10 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
     c = sub.add_parser("converge", parents=[common],
                        help="mesh convergence of the axial frequencies (1D rod or 3D solid)")
     c.add_argument("--model", choices=("1d", "3d"), required=True)
-    d = partial(default_of, Sweep3DOptions)
+    d = partial(opts.default_of, Sweep3DOptions)
     c.add_argument("--levels", type=int, default=None,
                    help="1D: doublings of 4/4/4/3 (default "
-                        f"{default_arg(convergence_1d, 'levels')}); 3D: uniform refinements "
+                        f"{opts.default_arg(convergence_1d, 'levels')}); 3D: uniform refinements "
                         f"(default {d('levels')})")
     c.add_argument("--modes", type=int, default=None,
                    help=f"axial modes to follow (default {d('n_axial')})")
@@ -58,7 +52,7 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
                         f"(default {d('max_memory_gb'):g} GB)")
     c.add_argument("--cache", type=Path, default=None,
                    help="3D: step cache directory for resuming (default: OUT/.cache)")
-    add_source_options(c, kind=True)
+    opts.add_source_options(c, kind=True)
     c.set_defaults(func=run)
 
 
@@ -100,9 +94,9 @@ def _sweeps(args: argparse.Namespace, params: ChiselParams) -> tuple[list, objec
         from chisel.geometry.source import Capability
         from chisel.studies.convergence.rod import convergence_1d, sliced_convergence
 
-        source = source_from(args, params)
-        levels = args.levels or default_arg(convergence_1d, "levels")
-        n_modes = args.modes or default_arg(convergence_1d, "n_modes")
+        source = opts.source_from(args, params)
+        levels = args.levels or opts.default_arg(convergence_1d, "levels")
+        n_modes = args.modes or opts.default_arg(convergence_1d, "n_modes")
         if source.supports(Capability.PAPER):
             return [convergence_1d(params, levels=levels, n_modes=n_modes)], None
         return [sliced_convergence(source, levels=levels, n_modes=n_modes)], None
@@ -111,8 +105,8 @@ def _sweeps(args: argparse.Namespace, params: ChiselParams) -> tuple[list, objec
 
     if args.cad is None and args.kind is None:
         args.kind = DEFAULT_3D_KIND
-    source = source_from(args, params)
-    options = options_from(Sweep3DOptions, args, _SWEEP_3D_OPTIONS)
+    source = opts.source_from(args, params)
+    options = opts.options_from(Sweep3DOptions, args, _SWEEP_3D_OPTIONS)
     result = convergence_3d(source, options, cache=StepCache(args.cache or args.out / ".cache"))
     return list(result.sweeps), result.geometry
 

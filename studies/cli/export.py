@@ -18,7 +18,7 @@ import numpy as np
 from chisel.geometry import ChiselParams
 from chisel.geometry.mesh import DEFAULT_H_MM
 from chisel.geometry.source import SolidSource
-from chisel.studies.cli.options import add_memory_option, add_source_options, source_from
+from chisel.studies.cli import options as opts
 from chisel.studies.report.output import atomic_path, format_table, print_json
 
 FORMATS = {"inp": (".inp",)}  #: export format and the file suffixes it allows
@@ -46,8 +46,7 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
                         "--n-axial-th axial one, by an inertia count)")
     e.add_argument("--mesh-cache", type=Path, default=None, help="mesh cache directory")
     e.add_argument("--out", type=Path, default=Path("chisel.inp"), metavar="FILE.inp")
-    add_memory_option(e)
-    add_source_options(e, kind=True)
+    opts.add_solid_command_options(e)
     e.set_defaults(func=run)
 
 
@@ -89,7 +88,7 @@ def run(args: argparse.Namespace, params: ChiselParams) -> int:
     from chisel.geometry.tetmesh import TetMesh, check_extent, read_vtu
     from chisel.studies.memory import check_source, memory_bound
 
-    source = source_from(args, params)
+    source = opts.source_from(args, params)
     if args.mesh is not None:
         mesh = read_vtu(args.mesh)
         check_extent(mesh, source.length_mm, where=f"--mesh {args.mesh}")

@@ -9,7 +9,7 @@ from typing import Any
 
 from chisel.geometry import ChiselParams
 from chisel.geometry.mesh import DEFAULT_H_MM, MESHERS, check_request
-from chisel.studies.cli.options import add_memory_option, add_source_options, source_from
+from chisel.studies.cli import options as opts
 from chisel.studies.report.output import atomic_path, check_writable, format_table, print_json
 
 _SUFFIXES = {"step": (".step", ".stp"), "stl": (".stl",), "out": (".vtu",)}
@@ -23,7 +23,7 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
     g.add_argument("--stl", type=Path, metavar="FILE", help="write the solid as STL (mm)")
     g.add_argument("--samples", type=int, default=8, metavar="N",
                    help="parametric: area slices per section against the nominal law (8)")
-    add_source_options(g, kind=True)
+    opts.add_source_options(g, kind=True)
     g.set_defaults(func=run_geometry)
 
     m = sub.add_parser("mesh", parents=[common], help="tetrahedral mesh with tags, as VTU")
@@ -33,8 +33,7 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
     m.add_argument("--mesher", default="pytetwild", help=f"one of {', '.join(MESHERS)}")
     m.add_argument("--cache-dir", type=Path, metavar="DIR",
                    help="mesh cache (default $CHISEL_CACHE or ~/.cache/chisel)")
-    add_source_options(m, kind=True)
-    add_memory_option(m)
+    opts.add_solid_command_options(m)
     m.set_defaults(func=run_mesh)
 
 
@@ -51,7 +50,7 @@ def run_geometry(args: argparse.Namespace, params: ChiselParams) -> int:
     _check_suffix("step", args.step)
     _check_suffix("stl", args.stl)
     check_samples(args.samples)
-    source = source_from(args, params)
+    source = opts.source_from(args, params)
     data: dict[str, Any] = {"source": source.describe().to_dict(),
                             "profile": source.sliced.to_dict(),
                             "mass_kg": params.density_kg_m3 * source.sliced.volume_m3}
@@ -101,7 +100,7 @@ def run_mesh(args: argparse.Namespace, params: ChiselParams) -> int:
     check_request(h_mm=args.h_mm, mesher=args.mesher)
     _check_suffix("out", args.out)
     check_writable(args.out, option="--out")
-    source = source_from(args, params)
+    source = opts.source_from(args, params)
     check_source(source, h_mm=args.h_mm, order=None, bound_gb=memory_bound(args.max_memory_gb))
     mesh = mesh_solid(source, h_mm=args.h_mm, mesher=args.mesher, cache_dir=args.cache_dir)
     if source.is_step:

@@ -10,16 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from chisel.geometry import ChiselParams
-from chisel.studies.cli.options import (
-    add_certify_options,
-    add_memory_option,
-    add_source_options,
-    certify_options,
-    default_of,
-    options_from,
-    refuse_certify_options,
-    source_from,
-)
+from chisel.studies.cli import options as opts
 from chisel.studies.comparison import RodName
 from chisel.studies.modes import MODELS, ModesOptions, RodModesResult, SolidModesResult
 from chisel.studies.report.output import check_writable, format_table, print_json
@@ -31,7 +22,7 @@ _MODES_OPTIONS = {"n_axial": "n_axial", "elements": "elements",
 
 def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
     """Add ``modes``."""
-    d = partial(default_of, ModesOptions)
+    d = partial(opts.default_of, ModesOptions)
     m = sub.add_parser("modes", parents=[common],
                        help="natural modes: the 1D rods, or the 3D solid with its axial modes")
     m.add_argument("--model", choices=MODELS, required=True)
@@ -55,9 +46,7 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
                    help="3D: every mode as DIR/modes.pvd (ParaView; time step = mode number)")
     m.add_argument("--uff", type=Path, metavar="FILE.uff",
                    help="3D: every mode as UFF dataset 55 (with the nodes, dataset 2411)")
-    add_certify_options(m)
-    add_memory_option(m)
-    add_source_options(m, kind=True)
+    opts.add_solid_command_options(m, certify=True)
     m.set_defaults(func=run)
 
 
@@ -95,15 +84,15 @@ def run(args: argparse.Namespace, params: ChiselParams) -> int:
     """Solve and print the modes (``--json``: every computed mode); write ``--vtu``/``--uff``."""
     from chisel.studies.memory import memory_bound
 
-    source = source_from(args, params)
+    source = opts.source_from(args, params)
     if source.is_step and args.elements is not None:
         raise ValueError("--cad takes no --elements: a STEP solid's rods come from its sliced "
                          "sections (size them with --element-length-mm)")
-    options = options_from(ModesOptions, args, _MODES_OPTIONS, model=args.model)
+    options = opts.options_from(ModesOptions, args, _MODES_OPTIONS, model=args.model)
     bound = memory_bound(args.max_memory_gb)
     if args.rtol is not None:
         return _run_certified(args, source, options, bound)
-    refuse_certify_options(args, "they need --rtol")
+    opts.refuse_certify_options(args, "they need --rtol")
     _check_mode_files(args)
     if options.model == "1d":
         from chisel.studies.modes import rod_modes_result
@@ -139,10 +128,11 @@ def _run_certified(args: argparse.Namespace, source: Any, options: ModesOptions,
         raise ValueError("--rtol needs --model 3d (the 1D rod is solved exactly per mesh)")
     if args.mesh is not None or args.h_mm is not None or args.order is not None:
         raise ValueError("--rtol builds its own graded P2 meshes: drop --mesh, --h-mm, --order")
-    opts = certify_options(args, rtol=args.rtol, n_axial=options.n_axial, max_memory_gb=bound)
-    check_certified(source, h0_mm=opts.h0_mm, bound_gb=bound)
-    estimates = rod_modes(source_sliced_rod(source), opts.n_axial).frequencies_hz
-    result = certify_axial(source, options=opts, estimates_hz=estimates).frequencies
+    certify = opts.certify_options(args, rtol=args.rtol, n_axial=options.n_axial,
+                                   max_memory_gb=bound)
+    check_certified(source, h0_mm=certify.h0_mm, bound_gb=bound)
+    estimates = rod_modes(source_sliced_rod(source), certify.n_axial).frequencies_hz
+    result = certify_axial(source, options=certify, estimates_hz=estimates).frequencies
     if args.json:
         print_json(args, {"model": "3d", "certified": result.to_dict(),
                           "source": source.describe().to_dict()})

@@ -161,3 +161,15 @@ def refuse_certify_options(args: argparse.Namespace, why: str) -> None:
              if getattr(args, n, None) is not None]
     if given:
         raise ValueError(f"{', '.join(given)} shape the certified 3D sequence: {why}")
+
+
+def add_solid_command_options(parser: argparse.ArgumentParser, *, certify: bool = False,
+                              damping: bool = False) -> None:
+    """The groups of a command on a solid: its source (``--kind``, ``--cad``...), the memory
+    bound, and if asked the certified sequence's and the damping law's options."""
+    if certify:
+        add_certify_options(parser)
+    if damping:
+        add_damping_options(parser)
+    add_memory_option(parser)
+    add_source_options(parser, kind=True)

@@ -8,12 +8,7 @@ from pathlib import Path
 
 from chisel.geometry import ChiselParams
 from chisel.geometry.mesh import DEFAULT_H_MM
-from chisel.studies.cli.options import (
-    add_memory_option,
-    add_source_options,
-    default_of,
-    source_from,
-)
+from chisel.studies.cli import options as opts
 from chisel.studies.cli.progress import command_progress
 from chisel.studies.report.output import check_writable, print_json
 from chisel.studies.study import StudyOptions
@@ -26,15 +21,14 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
     r.add_argument("--out", type=Path, default=Path("out"), help="output directory (out)")
     r.add_argument("--h-mm", type=float, default=DEFAULT_H_MM,
                    help=f"size of the graded curved level [mm] (default {DEFAULT_H_MM:g})")
-    d = partial(default_of, StudyOptions)
+    d = partial(opts.default_of, StudyOptions)
     r.add_argument("--axial", type=int, default=d("n_axial"),
                    help=f"axial modes to draw (default {d('n_axial')})")
     r.add_argument("--bending", type=int, default=d("n_bending"),
                    help=f"bending modes to draw (default {d('n_bending')})")
     r.add_argument("--gif", action="store_true", help="also animate the first axial mode")
     r.add_argument("--mesh-cache", type=Path, default=None, help="mesh cache directory")
-    add_memory_option(r)
-    add_source_options(r, kind=True)
+    opts.add_solid_command_options(r)
     r.set_defaults(func=run)
 
 
@@ -50,7 +44,7 @@ def run(args: argparse.Namespace, params: ChiselParams) -> int:
     if args.axial < 1 or args.bending < 0:
         raise ValueError(f"--axial must be >= 1 and --bending >= 0, got {args.axial}, "
                          f"{args.bending}")
-    source = source_from(args, params)
+    source = opts.source_from(args, params)
     check_writable(args.out, option="--out", directory=True)
     check_source(source, h_mm=args.h_mm, order=2, bound_gb=memory_bound(args.max_memory_gb))
     with command_progress(args):

@@ -14,13 +14,7 @@ from typing import Any
 from chisel.fem1d import PAPER_ELEMENTS
 from chisel.geometry import ChiselParams
 from chisel.geometry.source import Capability, SolidSource
-from chisel.studies.cli.options import (
-    add_damping_options,
-    add_memory_option,
-    add_source_options,
-    damping_options,
-    source_from,
-)
+from chisel.studies.cli import options as opts
 from chisel.studies.measurement import Simulate3DOptions
 from chisel.studies.memory import memory_bound
 from chisel.studies.report.output import (
@@ -49,7 +43,7 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
                        help="free damped gauge strain after an impact, 1D rod or 3D solid "
                             "(CSV + PNG)")
     s.add_argument("--model", choices=("1d", "3d"), default="1d")
-    add_damping_options(s)
+    opts.add_damping_options(s)
     s.add_argument("--duration-ms", type=float, default=_D.duration * 1e3)
     s.add_argument("--sample-rate-hz", type=float, default=_D.sample_rate)
     s.add_argument("--impulse-n-s", type=float, default=_D.impulse, metavar="J",
@@ -80,8 +74,8 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
                    help="quarter: one gauge; half: two on opposite flats (cancels bending)")
     g.add_argument("--no-cutoff-check", action="store_true",
                    help="skip the solve up to 2 x cutoff")
-    add_memory_option(s)
-    add_source_options(s, kind=True)
+    opts.add_memory_option(s)
+    opts.add_source_options(s, kind=True)
     s.set_defaults(func=run_simulate)
 
 
@@ -117,7 +111,7 @@ def _run_1d(args: argparse.Namespace, source: SolidSource) -> dict[str, Any]:
                          f"({source.label}: its rod is the sliced one)")
     else:
         rod, name = source_sliced_rod(source), "sliced rod"
-    options = damping_options(args)
+    options = opts.damping_options(args)
     law = resolve_damping(options, lambda: tuple(rod_modes(rod, 2).omega))
     r = gauge_strain_response(rod, law.coefficients, duration=args.duration_ms * 1e-3,
                               sample_rate=args.sample_rate_hz, impulse=args.impulse_n_s,
@@ -146,7 +140,7 @@ def _run_3d(args: argparse.Namespace, source: SolidSource) -> dict[str, Any]:
 
     if args.elements is not None:
         raise ValueError("--elements sets the 1D rod: it needs --model 1d")
-    options, damping = _options_3d(args), damping_options(args)
+    options, damping = _options_3d(args), opts.damping_options(args)
     check_source(source, h_mm=options.h_mm, order=2, bound_gb=memory_bound(args.max_memory_gb))
     m = simulate_3d(source, options, damping)
     c, J = m.damping.coefficients, m.impact.impulse
@@ -167,7 +161,7 @@ def run_simulate(args: argparse.Namespace, params: ChiselParams) -> int:
         if args.uff.suffix.lower() not in (".uff", ".unv"):
             raise ValueError(f"--uff {args.uff}: the file name must end in .uff or .unv")
         check_writable(args.uff, option="--uff")
-    source = source_from(args, params)
+    source = opts.source_from(args, params)
     data = (_run_3d if args.model == "3d" else _run_1d)(args, source)
     data.update(csv=str(args.csv), plot=str(args.plot),
                 uff=None if args.uff is None else str(args.uff))

@@ -7,15 +7,7 @@ import argparse
 from pathlib import Path
 
 from chisel.geometry import ChiselParams
-from chisel.studies.cli.options import (
-    add_certify_options,
-    add_damping_options,
-    add_memory_option,
-    add_source_options,
-    damping_options,
-    options_from,
-    source_from,
-)
+from chisel.studies.cli import options as opts
 from chisel.studies.cli.progress import command_progress
 from chisel.studies.report.output import (
     check_writable,
@@ -40,10 +32,7 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
                    help="step cache for resuming (default: OUT/.cache)")
     s.add_argument("--mesh-cache", type=Path, default=None,
                    help="mesh cache directory (default: the mesher's)")
-    add_certify_options(s)
-    add_damping_options(s)
-    add_memory_option(s)
-    add_source_options(s, kind=True)
+    opts.add_solid_command_options(s, certify=True, damping=True)
     s.set_defaults(func=run)
 
 
@@ -55,11 +44,11 @@ def study_options(args: argparse.Namespace) -> StudyOptions:
     preset = StudyOptions.preset(quick=args.quick)
     given = {k: getattr(args, k) for k in ("rtol", "h0_mm", "max_levels")
              if getattr(args, k) is not None}
-    certify = options_from(type(preset.certify), argparse.Namespace(**given),
+    certify = opts.options_from(type(preset.certify), argparse.Namespace(**given),
                            {k: k for k in given}, **{k: v for k, v in vars(preset.certify).items()
                                                      if k not in given})
     return replace(preset, certify=certify, method_checks=args.method_checks,
-                   damping=damping_options(args), max_memory_gb=args.max_memory_gb,
+                   damping=opts.damping_options(args), max_memory_gb=args.max_memory_gb,
                    mesh_cache=None if args.mesh_cache is None else str(args.mesh_cache))
 
 
@@ -72,7 +61,7 @@ def run(args: argparse.Namespace, params: ChiselParams) -> int:
 
     bound = memory_bound(args.max_memory_gb)
     options = study_options(args)
-    source = source_from(args, params)
+    source = opts.source_from(args, params)
     check_certified(source, h0_mm=options.certify.h0_mm, bound_gb=bound)
     check_writable(args.out, option="--out", directory=True)
     if args.cache is not None:

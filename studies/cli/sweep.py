@@ -7,7 +7,7 @@ from functools import partial
 from pathlib import Path
 
 from chisel.geometry import ChiselParams
-from chisel.studies.cli.options import default_of, options_from
+from chisel.studies.cli import options as opts
 from chisel.studies.cli.progress import command_progress
 from chisel.studies.report.output import check_writable, dumps, output_lock
 from chisel.studies.sweep.run import RunOptions
@@ -20,7 +20,7 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
     """Add ``sweep``."""
     s = sub.add_parser("sweep", parents=[common],
                        help="many chisels at once (grid / LHS / Sobol) on a Dask cluster")
-    d = partial(default_of, RunOptions)
+    d = partial(opts.default_of, RunOptions)
     s.add_argument("spec", type=Path, metavar="SPEC.toml", help="the sweep specification")
     s.add_argument("--out", type=Path, required=True,
                    help="directory for cases.parquet, summary.json, report.md, cases/")
@@ -47,7 +47,7 @@ def run(args: argparse.Namespace, params: ChiselParams) -> int:
     from chisel.studies.sweep.spec import load_spec
 
     spec = load_spec(args.spec)
-    options = options_from(RunOptions, args, _OPTIONS)
+    options = opts.options_from(RunOptions, args, _OPTIONS)
     check_writable(args.out, option="--out", directory=True)
     with output_lock(args.out), command_progress(args):
         result = run_sweep(spec, params, out=args.out, run=options)

@@ -189,7 +189,7 @@ def _level(source: SolidSource, material: Material, h_mm: float, options: Certif
                              estimates_hz=estimates)
     # the CAD volume recorded at meshing: building the solid here would load OpenCascade
     volume = mesh_volume_m3(m) / (mesh.info["cad_volume_mm3"] * MM**3) - 1.0
-    level = CertifiedLevel(h_mm=h_mm, dofs=found.n_dofs, axial_hz=found.axial_frequencies_hz,
+    level = CertifiedLevel(h_mm=h_mm, dofs=found.modes.n_dofs, axial_hz=found.axial_frequencies_hz,
                            mesh_seconds=meshed - start,
                            solve_seconds=time.perf_counter() - meshed, volume_rel_error=volume)
     return level, FinestLevel(mesh=mesh, axial=found)

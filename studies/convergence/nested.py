@@ -65,7 +65,8 @@ def solve_axial(mesh: TetMesh, material: Any, *, order: int, n_axial: int,
 
     found = find_axial_modes(mesh, material, n_axial=n_axial, order=order,
                              estimates_hz=estimates_hz)
-    return LevelModes(dofs=found.n_dofs, axial_hz=found.axial_frequencies_hz, kinds=found.kinds)
+    return LevelModes(dofs=found.modes.n_dofs, axial_hz=found.axial_frequencies_hz,
+                      kinds=found.classes.kinds)
 
 
 def check_memory(base: TetMesh, *, order: int, levels: int, max_memory_gb: float) -> int:

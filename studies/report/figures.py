@@ -70,7 +70,7 @@ def write_renders(renders: Any, out: Path, *, gif: bool) -> RenderedModes:
     """PNG per mode of ``renders`` (a :class:`chisel.studies.report.render.RenderSet`), an optional
     GIF of the first axial mode, every computed mode as a ParaView PVD, the HTML viewer."""
     from chisel.studies.report.paraview import write_mode_collection
-    from chisel.studies.report.render import ModeLabel, render_mode, render_mode_gif
+    from chisel.studies.report.render import GIF_FRAMES, ModeLabel, render_mode
     from chisel.studies.report.viewer import render_set_viewer, viewer_page
 
     rows = []
@@ -87,8 +87,8 @@ def write_renders(renders: Any, out: Path, *, gif: bool) -> RenderedModes:
     if gif and first is not None:
         label = ModeLabel(number=renders.numbers[first], kind="axial",
                           frequency_hz=float(renders.frequencies_hz[first]))
-        render_mode_gif(renders.mesh, renders.shapes_m[first], path=out / "renders/axial.gif",
-                        label=label)
+        render_mode(renders.mesh, renders.shapes_m[first], path=out / "renders/axial.gif",
+                    label=label, window_size=(640, 480), frames=GIF_FRAMES)
         animation = "renders/axial.gif"
     return RenderedModes(modes=tuple(rows), gif=animation, vtu=vtu, viewer="viewer.html")
 

@@ -14,12 +14,15 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 from chisel.damping import RayleighCoefficients
 from chisel.geometry.tetmesh import TetMesh
 from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from chisel.fem3d.axial import AxialModes
 
 NORMALISATION = "mass-normalised: phi^T M phi = 1 with M in kg; u [m] per unit modal coordinate"
 
@@ -66,16 +69,17 @@ def paper_damping() -> tuple[RayleighCoefficients, str]:
     return law, f"Rayleigh, alpha = {law.alpha:g} 1/s, beta = {law.beta:g} s (paper, measured)"
 
 
-def mode_set(mesh: TetMesh, axial: Any, damping: tuple[RayleighCoefficients, str] | None = None
-             ) -> ModeSet:
+def mode_set(mesh: TetMesh, axial: AxialModes,
+             damping: tuple[RayleighCoefficients, str] | None = None) -> ModeSet:
     """Every mode of ``axial`` (a :class:`chisel.fem3d.axial.AxialModes` solved on ``mesh``)
     with damping ratios from ``damping`` = (law, description), default :func:`paper_damping`."""
     law, text = paper_damping() if damping is None else damping
-    f = np.asarray(axial.frequencies_hz, float)
-    return ModeSet(mesh=mesh, frequencies_hz=f, kinds=tuple(axial.kinds),
-                   axial_energy_fractions=np.asarray(axial.axial_energy_fraction, float),
+    modes, classes = axial.modes, axial.classes
+    f = np.asarray(modes.frequencies_hz, float)
+    return ModeSet(mesh=mesh, frequencies_hz=f, kinds=tuple(classes.kinds),
+                   axial_energy_fractions=np.asarray(classes.axial_energy_fraction, float),
                    damping_ratios=law.damping_ratios(2.0 * math.pi * f),
-                   shapes_m=np.stack([axial.vertex_displacements(k) for k in range(len(f))]),
+                   shapes_m=np.stack([modes.vertex_displacements(k) for k in range(len(f))]),
                    damping_law=text)
 
 

@@ -15,7 +15,7 @@ import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from chisel.geometry.params import MM
@@ -23,6 +23,9 @@ from chisel.geometry.tetmesh import TetMesh
 from chisel.studies.report.modeset import ModeSet, mode_set
 from chisel.studies.report.output import atomic_path
 from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from chisel.fem3d.axial import AxialModes
 
 DEFAULT_AMPLITUDE = 0.08  #: largest deformed displacement shown, as a fraction of the length
 WINDOW = (1024, 768)  #: default picture size [px]
@@ -76,13 +79,13 @@ class RenderSet:
         return self.modes.shapes_m[list(self.picked)]
 
 
-def pick_modes(mesh: TetMesh, axial: Any, *, n_axial: int, n_bending: int) -> RenderSet:
+def pick_modes(mesh: TetMesh, axial: AxialModes, *, n_axial: int, n_bending: int) -> RenderSet:
     """Every mode of ``axial`` (a :class:`chisel.fem3d.axial.AxialModes`) on ``mesh`` (its
     corners, if quadratic), with its first ``n_axial`` axial and ``n_bending`` bending modes
     picked to draw."""
     from chisel.geometry.graded_mesh import corner_mesh
 
-    bending = [k for k, kind in enumerate(axial.kinds) if kind == "bending"][:n_bending]
+    bending = [k for k, kind in enumerate(axial.classes.kinds) if kind == "bending"][:n_bending]
     return RenderSet(modes=mode_set(corner_mesh(mesh), axial),
                      picked=tuple(sorted(list(axial.axial[:n_axial]) + bending)))
 
@@ -156,8 +159,10 @@ def render_mode(
     label: ModeLabel,
     scale: float | None = None,
     window_size: Sequence[int] = WINDOW,
+    frames: int | None = None,
 ) -> Path:
-    """Write a PNG of the deformed mesh coloured by |u| over the undeformed outline.
+    """Write a PNG of the deformed mesh coloured by |u| over the undeformed outline, or with
+    ``frames`` a GIF of one period, u(t) = scale · φ · sin(2πt/T) (Pillow frames).
 
     Parameters
     ----------
@@ -166,58 +171,48 @@ def render_mode(
     displacement_m
         Vertex displacements (n_points, 3) [m] (a mode shape, any normalisation).
     path
-        PNG file to write (atomically).
+        PNG (or GIF) file to write (atomically).
     label
         Mode number, kind and frequency, written in the picture.
     scale
         Displacement magnification; default :func:`auto_scale`. Stated in the picture.
     window_size
         Picture size (width, height) [px].
+    frames
+        None: one picture; else the frames of the animated period (at least 2).
 
     Returns
     -------
     Path
         ``path``.
     """
-    grid = _grid(mesh, displacement_m)
-    scale = auto_scale(mesh, displacement_m) if scale is None else float(scale)
-    pl, _, _ = _plotter(grid, label, scale, window_size)
-    try:
-        with atomic_path(path) as tmp:
-            pl.screenshot(str(tmp), return_img=False)
-    finally:
-        pl.close()
-    return Path(path)
-
-
-def render_mode_gif(
-    mesh: TetMesh,
-    displacement_m: NDArray[np.float64],
-    *,
-    path: str | Path,
-    label: ModeLabel,
-    scale: float | None = None,
-    window_size: Sequence[int] = (640, 480),
-    frames: int = GIF_FRAMES,
-) -> Path:
-    """Write an animated GIF of one period, u(t) = scale · φ · sin(2πt/T) (Pillow frames)."""
-    from PIL import Image
-
-    if frames < 2:
+    if frames is not None and frames < 2:
         raise ValueError(f"frames must be >= 2, got {frames}")
     grid = _grid(mesh, displacement_m)
     scale = auto_scale(mesh, displacement_m) if scale is None else float(scale)
     pl, warped, surface = _plotter(grid, label, scale, window_size)
-    images = []
     try:
-        base, u = np.array(surface.points), np.array(surface.point_data["u"])
-        for k in range(frames):
-            warped.points = base + scale * np.sin(2 * np.pi * k / frames) * u
-            pl.render()
-            images.append(Image.fromarray(pl.screenshot(return_img=True)))
+        if frames is None:
+            with atomic_path(path) as tmp:
+                pl.screenshot(str(tmp), return_img=False)
+            return Path(path)
+        images = _period(pl, warped, surface, scale, frames)
     finally:
         pl.close()
     with atomic_path(path) as tmp:
         images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:],
                        duration=80, loop=0)
     return Path(path)
+
+
+def _period(pl: Any, warped: Any, surface: Any, scale: float, frames: int) -> list[Any]:
+    """The ``frames`` pictures of one period of the warped ``surface`` (Pillow images)."""
+    from PIL import Image
+
+    base, u = np.array(surface.points), np.array(surface.point_data["u"])
+    images = []
+    for k in range(frames):
+        warped.points = base + scale * np.sin(2 * np.pi * k / frames) * u
+        pl.render()
+        images.append(Image.fromarray(pl.screenshot(return_img=True)))
+    return images

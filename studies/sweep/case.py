@@ -28,7 +28,7 @@ import socket
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, fields
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from chisel.damping import RayleighCoefficients
@@ -36,6 +36,9 @@ from chisel.fem1d import Rod, rod_modes
 from chisel.fem1d.rods import nominal_rod, paper_rod
 from chisel.geometry import ChiselParams, variant_profile
 from chisel.studies.steps import step_key
+
+if TYPE_CHECKING:
+    from chisel.fem3d.axial import AxialModes
 
 UNDAMPED = RayleighCoefficients(0.0, 0.0)  #: α = β = 0
 #: Modules whose source a case result depends on (part of its key).
@@ -141,14 +144,14 @@ def case_rods(p: ChiselParams, kind: str) -> tuple[Rod, Rod]:
     return paper_rod(p, kind), nominal_rod(p, kind)
 
 
-def _nearest_neighbours(axial: Any) -> tuple[tuple[str, ...], np.ndarray]:
+def _nearest_neighbours(axial: AxialModes) -> tuple[tuple[str, ...], np.ndarray]:
     """Kind and index of each axial mode's nearest non-axial mode (below or above)."""
-    f = axial.frequencies_hz
+    f = axial.modes.frequencies_hz
     kinds, index = [], []
     for i, pair in enumerate(axial.neighbours):
         fa = f[axial.axial[i]]
         near = min((k for k in pair if k is not None), key=lambda k: abs(f[k] - fa))
-        kinds.append(axial.kinds[near])
+        kinds.append(axial.classes.kinds[near])
         index.append(near)
     return tuple(kinds), np.asarray(index)
 

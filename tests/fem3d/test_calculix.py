@@ -47,10 +47,11 @@ def test_parse_reads_the_eigenvalue_table(tmp_path):
 def _agree(mesh, material, tmp_path, n_axial):
     ours = find_axial_modes(mesh, material, n_axial=n_axial)
     inp = write_inp(tmp_path / "job.inp", ours.modes.mesh, material, order=2,
-                    n_modes=len(ours.frequencies_hz))
+                    n_modes=ours.modes.n_modes)
     theirs = run_ccx(inp, threads=1).frequencies_hz
     axial = list(ours.axial)
-    np.testing.assert_allclose(ours.frequencies_hz[axial], theirs[axial], rtol=tol.CALCULIX_REL)
+    np.testing.assert_allclose(ours.modes.frequencies_hz[axial], theirs[axial],
+                               rtol=tol.CALCULIX_REL)
     return ours, theirs
 
 
@@ -59,7 +60,7 @@ def test_p2_matches_c3d10_on_a_prism(tmp_path):
     steel = Material(youngs_modulus=2.1e11, poisson_ratio=0.3, density=7850.0)
     mesh = box_tet_mesh(width_mm=10, depth_mm=12, length_mm=100, cells=(2, 2, 12))
     ours, theirs = _agree(mesh, steel, tmp_path, n_axial=2)
-    assert len(theirs) == len(ours.frequencies_hz)
+    assert len(theirs) == ours.modes.n_modes
 
 
 @needs_ccx

@@ -88,11 +88,11 @@ def cantilever():
 
 def test_first_bending_matches_euler_bernoulli(cantilever):
     """f_1 = (1.8751²/2π) √(E I / (ρ A L⁴)) about each principal axis (I = b h³/12)."""
-    f = cantilever.frequencies_hz[:2]
+    f = cantilever.modes.frequencies_hz[:2]
     length, b, h = 200 * MM, 10 * MM, 12 * MM
     eb = [1.8751**2 / (2 * math.pi) * math.sqrt(STEEL.youngs_modulus * s**2 / 12
                                                  / STEEL.density / length**4) for s in (b, h)]
-    assert cantilever.kinds[:2] == ("bending", "bending")
+    assert cantilever.classes.kinds[:2] == ("bending", "bending")
     np.testing.assert_allclose(f, eb, rtol=tol.BENDING_EB_REL)
 
 
@@ -100,15 +100,16 @@ def test_clamped_axial_modes_near_the_quarter_wave_rod(cantilever):
     n = np.arange(1, 4)
     rod = (2 * n - 1) * STEEL.bar_wave_speed / (4 * 200 * MM)
     np.testing.assert_allclose(cantilever.axial_frequencies_hz, rod, rtol=tol.CLAMPED_ROD_REL)
-    assert np.all(cantilever.axial_energy_fraction[list(cantilever.axial)] > 0.99)
+    assert np.all(cantilever.classes.axial_energy_fraction[list(cantilever.axial)] > 0.99)
 
 
 def test_every_mode_below_the_cutoff_was_found(cantilever):
-    below = int((cantilever.frequencies_hz < cantilever.cutoff_hz).sum())
+    f, kinds = cantilever.modes.frequencies_hz, cantilever.classes.kinds
+    below = int((f < cantilever.cutoff_hz).sum())
     assert below == cantilever.count_below_cutoff
-    assert len(cantilever.frequencies_hz) > below  # neighbours above the cutoff are listed
+    assert len(f) > below  # neighbours above the cutoff are listed
     for k, (lo, hi) in zip(cantilever.axial, cantilever.neighbours, strict=True):
-        assert lo < k < hi and "axial" not in (cantilever.kinds[lo], cantilever.kinds[hi])
+        assert lo < k < hi and "axial" not in (kinds[lo], kinds[hi])
 
 
 def test_modes_are_m_orthonormal_and_k_diagonal(cantilever):
@@ -123,7 +124,7 @@ def test_modes_are_m_orthonormal_and_k_diagonal(cantilever):
 
 
 def test_inertia_count_matches_the_spectrum(cantilever):
-    f = cantilever.frequencies_hz
+    f = cantilever.modes.frequencies_hz
     asm = cantilever.modes.assembly
     K, M = asm.stiffness_upper, asm.mass_upper
     for k in (0, 5, 12):

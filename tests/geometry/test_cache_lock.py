@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 import logging
 import os
-import socket
 import subprocess
 import sys
 import threading
@@ -18,6 +17,7 @@ from chisel.fem3d.mesh import box_tet_mesh
 from chisel.geometry.cache import MeshCache, cache_key
 from chisel.geometry.source import parametric_source
 from chisel.studies.cli import main
+from lockfiles import write_lock
 
 KIND, MESHER, H_MM = "uniform_cylinder", "gmsh", 8.0  #: the cheapest real mesh
 
@@ -27,25 +27,10 @@ def _key(p):
                      options=mesh_module.mesher_options(MESHER, H_MM))
 
 
-def _lock(path, pid):
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps({"pid": pid, "host": socket.gethostname(),
-                                "started": "2026-01-01T00:00:00Z", "command": "chisel mesh"}))
-
-
-@pytest.fixture
-def builder():
-    """A live process of this host: the other builder."""
-    proc = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(120)"])
-    yield proc.pid
-    proc.kill()
-    proc.wait()
-
-
 def test_a_second_process_waits_for_the_builder_and_uses_its_entry(chisel, tmp_path, counted,
-                                                                   builder):
+                                                                   live_pid):
     cache, key = MeshCache(tmp_path), _key(chisel)
-    _lock(cache.lock_path(key), builder)
+    write_lock(cache.lock_path(key), live_pid, "chisel mesh")
     theirs = box_tet_mesh(width_mm=10, depth_mm=10, length_mm=chisel.total_length_mm,
                           cells=(1, 1, 3))
 
@@ -66,7 +51,7 @@ def test_a_stale_build_lock_is_taken_over_and_its_temporaries_removed(chisel, tm
     cache, key = MeshCache(tmp_path), _key(chisel)
     dead = subprocess.Popen([sys.executable, "-c", "pass"])
     dead.wait()
-    _lock(cache.lock_path(key), dead.pid)
+    write_lock(cache.lock_path(key), dead.pid, "chisel mesh")
     stale = tmp_path / f".{cache.path(key).stem}.tmp-abcd1234.npz"
     stale.write_bytes(b"half written")
     with cache.building(key):
@@ -76,15 +61,15 @@ def test_a_stale_build_lock_is_taken_over_and_its_temporaries_removed(chisel, tm
 
 
 def test_a_live_builder_that_never_finishes_is_waited_for_then_built_beside(
-        chisel, tmp_path, builder, monkeypatch, caplog):
+        chisel, tmp_path, live_pid, monkeypatch, caplog):
     import chisel.geometry.cache as cache_module
 
     monkeypatch.setattr(cache_module, "BUILD_WAIT_S", 0.3)
     cache, key = MeshCache(tmp_path), _key(chisel)
-    _lock(cache.lock_path(key), builder)
+    write_lock(cache.lock_path(key), live_pid, "chisel mesh")
     with caplog.at_level(logging.WARNING), cache.building(key):
         assert not cache.path(key).exists()
-    assert f"pid {builder}" in caplog.text and "building here too" in caplog.text
+    assert f"pid {live_pid}" in caplog.text and "building here too" in caplog.text
     assert cache.lock_path(key).exists(), "the other builder's lock is not ours to remove"
 
 

@@ -18,6 +18,7 @@ from chisel.geometry import ChiselParams, make_params
 from chisel.geometry.tetmesh import read_vtu
 from chisel.studies.cli import _failure, main
 from chisel.studies.report.output import LOCK_NAME
+from lockfiles import write_lock
 
 
 @pytest.fixture
@@ -163,28 +164,12 @@ def test_failures_are_classified_bad_input_or_internal(err, status):
         assert err.filename in text
 
 
-@pytest.fixture
-def sleeper():
-    """A live process of this host (to hold a lock)."""
-    proc = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(120)"])
-    yield proc.pid
-    proc.kill()
-    proc.wait()
-
-
-def _write_lock(path, pid):
-    import socket
-
-    path.write_text(json.dumps({"pid": pid, "host": socket.gethostname(),
-                                "started": "2026-01-01T00:00:00Z", "command": "chisel study"}))
-
-
-def test_a_second_study_on_the_same_out_says_who_holds_it(tmp_path, capsys, sleeper):
+def test_a_second_study_on_the_same_out_says_who_holds_it(tmp_path, capsys, live_pid):
     out = tmp_path / "out"
     out.mkdir()
-    _write_lock(out / LOCK_NAME, sleeper)
+    write_lock(out / LOCK_NAME, live_pid, "chisel study")
     status, err = _run(["study", "--quick", "--out", str(out)], capsys)
-    assert status == 2 and f"pid {sleeper} on " in err and "since 2026-01-01" in err, err
+    assert status == 2 and f"pid {live_pid} on " in err and "since 2026-01-01" in err, err
     assert sorted(p.name for p in out.iterdir()) == [LOCK_NAME], "the study started"
 
 
@@ -194,7 +179,7 @@ def test_a_stale_lock_is_taken_over_and_stale_temporaries_removed(tmp_path):
     dead = subprocess.Popen([sys.executable, "-c", "pass"])
     dead.wait()
     (tmp_path / ".cache").mkdir()
-    _write_lock(tmp_path / LOCK_NAME, dead.pid)
+    write_lock(tmp_path / LOCK_NAME, dead.pid, "chisel study")
     stale = [tmp_path / ".fig6.tmp-abcd1234.png", tmp_path / ".cache" / ".paper-1.tmp-x_y9zzzz.npz",
              tmp_path / f".{LOCK_NAME}.tmp-00000000"]
     kept = [tmp_path / ".gitignore", tmp_path / ".fig6.png", tmp_path / "x.tmp-abcd1234.png"]

@@ -146,7 +146,7 @@ def short_cylinder(tmp_path_factory):
 
     def solve(mesh, curved=True):
         found = find_axial_modes(skfem_mesh(mesh, curved=curved), mat, n_axial=1)
-        return found.n_dofs, float(found.axial_frequencies_hz[0])
+        return found.modes.n_dofs, float(found.axial_frequencies_hz[0])
 
     finest = graded_mesh(parametric_source(SHORT, "uniform_cylinder"),
                          h_mm=certified.levels[-1].h_mm, cache_dir=cache)

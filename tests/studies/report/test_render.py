@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import tolerances as tol
-from chisel.studies.report.render import ModeLabel, render_mode, render_mode_gif
+from chisel.studies.report.render import ModeLabel, render_mode
 
 REFERENCE = Path(__file__).parents[2] / "data" / "render_reference.png"
 SIZE = (400, 300)
@@ -82,8 +82,8 @@ def test_gif_holds_one_period(case, tmp_path):
     from PIL import Image
 
     mesh, u, label = case
-    path = render_mode_gif(mesh, u, path=tmp_path / "m.gif", label=label, window_size=(160, 120),
-                           frames=8)
+    path = render_mode(mesh, u, path=tmp_path / "m.gif", label=label, window_size=(160, 120),
+                       frames=8)
     with Image.open(path) as gif:
         assert gif.n_frames == 8
         gif.seek(1)
