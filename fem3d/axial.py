@@ -123,6 +123,7 @@ def find_axial_modes(
     clamp: str | None = "clamp",
     estimates_hz: Any = None,
     margin: float = 1.12,
+    min_cutoff_hz: float = 0.0,
     factorization: str = "pardiso",
     max_rounds: int = 4,
 ) -> AxialModes:
@@ -142,6 +143,9 @@ def find_axial_modes(
     margin
         The first cutoff over the n-th estimate; raised by 1.3× per round if too few axial
         modes are found below it.
+    min_cutoff_hz
+        The first cutoff is at least this [Hz] (every mode below it is wanted too, e.g. for a
+        modal sum).
 
     Returns
     -------
@@ -161,7 +165,9 @@ def find_axial_modes(
     estimates = np.asarray(estimates_hz, float)
     if estimates.size < n_axial or np.any(estimates <= 0):
         raise ValueError(f"estimates_hz must hold {n_axial} frequencies > 0 Hz, got {estimates}")
-    cutoff = margin * float(estimates[n_axial - 1])
+    if not min_cutoff_hz >= 0.0:
+        raise ValueError(f"min_cutoff_hz must be >= 0 Hz, got {min_cutoff_hz}")
+    cutoff = max(margin * float(estimates[n_axial - 1]), min_cutoff_hz)
     info = {"assembly_s": assembly.seconds, "count_s": 0.0, "solve_s": 0.0, "classify_s": 0.0}
     for rounds in range(1, max_rounds + 1):
         found = _below_cutoff(assembly, cutoff, factorization, info)

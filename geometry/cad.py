@@ -4,7 +4,7 @@ Built from :class:`~chisel.geometry.params.ChiselParams` only. The default kind 
 :func:`chisel.geometry.drawing.drawing_solid`; the rest of this docstring is the ``"nominal"``
 solid. The upper shank's channels are two
 symmetric open, flat-bottomed grooves on ±x, ``channel_width_mm`` wide, as deep as
-:func:`chisel.geometry.sections.channel_depth_mm`, running the whole upper shank and out through the
+:func:`chisel.geometry.features.channel_depth_mm`, running the whole upper shank and out through the
 impact face. The tip is the ruled loft of :func:`chisel.geometry.solids.tip_stations`. The cylinder
 variants are stacks of cylinders (:func:`chisel.geometry.solids.variant_sections`).
 
@@ -24,8 +24,9 @@ from typing import Any
 
 import numpy as np
 from chisel.geometry.drawing import drawing_solid
+from chisel.geometry.features import channel_depth_mm
 from chisel.geometry.params import MM, ChiselParams
-from chisel.geometry.sections import AreaProfile, channel_depth_mm, chisel_sections
+from chisel.geometry.sections import AreaProfile, chisel_sections
 from chisel.geometry.solids import (
     DEFAULT_KIND,
     check_kind,

@@ -96,7 +96,7 @@ class ChiselParams:
 
     def _check_consistency(self) -> None:
         from chisel.geometry.drawing import check_drawing
-        from chisel.geometry.sections import channel_depth_mm, hexagon_area_mm2
+        from chisel.geometry.features import channel_depth_mm, hexagon_area_mm2
 
         channel_depth_mm(self)  # raises if the grooves would cut the shank in two
         ram = hexagon_area_mm2(self.ram_across_flats_mm)

@@ -14,58 +14,11 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from chisel.geometry.features import hexagon_area_mm2
 from chisel.geometry.params import ChiselParams, si
 from numpy.typing import ArrayLike, NDArray
-from scipy.optimize import brentq
 
 SECTION_NAMES = ("upper_shank", "lower_shank", "ram", "tip")  #: top (impact) to bottom (clamp)
-
-
-def hexagon_area_mm2(across_flats_mm: float) -> float:
-    """Area of a regular hexagon from its inscribed diameter, A = (√3/2) s² [mm^2]."""
-    return math.sqrt(3.0) / 2.0 * across_flats_mm**2
-
-
-def _groove_area(radius: float, width: float, offset: float) -> float:
-    """Area of the disk of ``radius`` cut by the strip |y| < width/2, x > offset (0 <= offset < R).
-
-    A flat-bottomed groove of depth ``R - offset``; uses F(y) = ∫ √(R²−y²) dy.
-    """
-    half = min(width / 2.0, math.sqrt(radius**2 - offset**2))
-
-    def antiderivative(y: float) -> float:
-        return 0.5 * (y * math.sqrt(radius**2 - y**2) + radius**2 * math.asin(y / radius))
-
-    return 2.0 * (antiderivative(half) - offset * half)
-
-
-def channel_depth_mm(p: ChiselParams) -> float:
-    """Depth of each of the two opposite open grooves that remove ``channel_area_reduction``.
-
-    Raises
-    ------
-    ValueError
-        If the grooves would have to reach the axis (cutting the shank in two) or are wider
-        than the shank.
-    """
-    radius, width = p.shank_diameter_mm / 2.0, p.channel_width_mm
-    if width >= p.shank_diameter_mm:
-        raise ValueError(
-            f"channel_width_mm must be < shank_diameter_mm {p.shank_diameter_mm} mm, got {width}"
-        )
-    target = p.channel_area_reduction * math.pi * radius**2 / 2.0  # per groove
-    if target == 0.0:
-        return 0.0
-    most = _groove_area(radius, width, 0.0)
-    if target >= most:
-        raise ValueError(
-            f"channel_area_reduction must be < {2 * most / (math.pi * radius**2):.4f} for "
-            f"channel_width_mm = {width} mm: two grooves removing "
-            f"{p.channel_area_reduction} of the shank would be deeper than its radius "
-            f"{radius} mm and cut it in two"
-        )
-    offset = brentq(lambda a: _groove_area(radius, width, a) - target, 0.0, radius, xtol=1e-13)
-    return radius - offset
 
 
 @dataclass(frozen=True)

@@ -77,7 +77,8 @@ def _cylinder_3d(source: SolidSource, n: int, estimates: NDArray[np.float64], *,
 
     log.info("error budget: 3D %s", source.label)
     if certify is None:
-        found = single_level(source, h_mm=h_mm, n_axial=n, estimates_hz=estimates,
+        found = single_level(source, h_mm=h_mm, options=CertifyOptions(n_axial=n),
+                             estimates_hz=estimates,
                              cache_dir=cache_dir)
         return found.axial.axial_frequencies_hz, None
     run = certify_axial(source, options=replace(certify, n_axial=n), cache_dir=cache_dir,

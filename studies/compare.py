@@ -57,6 +57,12 @@ log = logging.getLogger(__name__)
 
 N_SLABS = 100  #: slabs along z for the 3D cross-section averages
 STUDY_RTOL = 5e-4  #: the default request of the certified 3D values: every error bar ≤ 0.05 %
+#: The error budget's request: its terms (rod theory, the steps, the features) are 0.1–1 % of
+#: f, so bars of 0.5 % say which term dominates and in which direction
+BUDGET_RTOL = 5e-3
+#: The budget solids' coarsest level [mm]: their graded levels grow fast (the stepped
+#: cylinder's re-entrant circles), and 12 mm meets :data:`BUDGET_RTOL` in three levels
+BUDGET_H0_MM = 12.0
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -68,10 +74,8 @@ class CompareOptions:
     certify: CertifyOptions = field(default_factory=lambda: CertifyOptions(rtol=STUDY_RTOL))
     h_mm: float | None = None  #: one graded level of this size instead, no error bar [mm]
     budget: bool = True  #: the error budget on the simpler solids (nominal-area sources)
-    budget_rtol: float = 2e-3  #: the budget solids' request (their role: 3D effects of ~0.3 %)
-    #: the budget solids' coarsest level [mm]: the cylinders' graded levels grow fast (the
-    #: stepped one's re-entrant circles), and 12 mm meets their request in three levels
-    budget_h0_mm: float = 12.0
+    budget_rtol: float = BUDGET_RTOL  #: the budget solids' request [-]
+    budget_h0_mm: float = BUDGET_H0_MM  #: the budget solids' coarsest level [mm]
     damping: DampingLawOptions = field(default_factory=DampingLawOptions)  #: the damping law
     mesh_cache: str | None = None  #: mesh cache directory (None: the mesher's default)
 
@@ -152,11 +156,28 @@ def solve_3d(source: SolidSource, options: CompareOptions, estimates_hz: NDArray
     from chisel.studies.convergence.certified import certify_axial, single_level
 
     if options.h_mm is not None:
-        return single_level(source, h_mm=options.h_mm, n_axial=options.n_axial,
+        return single_level(source, h_mm=options.h_mm, options=options.certify,
                             estimates_hz=estimates_hz, cache_dir=options.mesh_cache), None
     run = certify_axial(source, options=options.certify, cache_dir=options.mesh_cache,
                         estimates_hz=estimates_hz)
     return run.finest, run.frequencies
+
+
+def finest_again(source: SolidSource, options: CompareOptions,
+                 comparison: Comparison) -> FinestLevel:
+    """The finest 3D level of ``comparison`` (made by :func:`compare` with ``options``) solved
+    again as it was: the same mesh, the same first cutoff (the estimates it was given: the
+    level before's axial frequencies, or the sliced rod's), so the same modes; for work on
+    its modes when the comparison itself was loaded from a cache."""
+    from chisel.studies.convergence.certified import single_level
+
+    if comparison.certified is None:
+        h_mm, estimates = comparison.mesh.h_mm, comparison.rods[RodName.SLICED].frequencies_hz
+    else:
+        levels = comparison.certified.levels
+        h_mm, estimates = levels[-1].h_mm, levels[-2].axial_hz
+    return single_level(source, h_mm=h_mm, options=options.certify, estimates_hz=estimates,
+                        cache_dir=options.mesh_cache)
 
 
 def compare_with_modes(source: SolidSource, options: CompareOptions

@@ -13,7 +13,7 @@ from __future__ import annotations
 import logging
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from chisel.fem3d.gauge import Bridge, GaugeSpec, bridge_vector
@@ -22,6 +22,11 @@ from chisel.geometry import MM
 from chisel.geometry.source import SolidSource
 from chisel.studies.damping_law import DampingLaw, DampingLawOptions, resolve_damping
 from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from chisel.fem3d.axial import AxialModes
+    from chisel.fem3d.classify import ModeClasses
+    from chisel.fem3d.modal import Assembly, Modes3D
 
 log = logging.getLogger(__name__)
 
@@ -180,10 +185,16 @@ def _axial_omegas(classes: Any, omega: NDArray) -> tuple[float, float]:
 class SolvedSolid:
     """The meshed, assembled solid with every mode below the top cutoff, classified."""
 
-    assembly: Any  #: chisel.fem3d.modal.Assembly
-    modes: Any  #: chisel.fem3d.modal.Modes3D, all below ``top_hz``
-    classes: Any  #: chisel.fem3d.classify.ModeClasses of ``modes``
+    assembly: Assembly  #: mesh, bases, K, M and clamp
+    modes: Modes3D  #: every mode below ``top_hz``
+    classes: ModeClasses  #: their classification
     top_hz: float  #: the cutoff solved to [Hz]
+
+    @classmethod
+    def from_axial(cls, axial: AxialModes) -> SolvedSolid:
+        """The solid of an axial-mode search: every mode below its cutoff."""
+        return cls(assembly=axial.modes.assembly, modes=axial.modes, classes=axial.classes,
+                   top_hz=axial.cutoff_hz)
 
 
 def solve_solid(source: SolidSource, options: Simulate3DOptions) -> SolvedSolid:
@@ -238,9 +249,11 @@ PANEL_ECCENTRIC_MM = 1.0
 
 
 def panel_records(source: SolidSource, options: Simulate3DOptions,
-                  damping: DampingLawOptions) -> tuple[Measurement3D, Measurement3D]:
+                  damping: DampingLawOptions, *, solved: SolvedSolid | None = None
+                  ) -> tuple[Measurement3D, Measurement3D]:
     """The centred and the :data:`PANEL_ECCENTRIC_MM` eccentric quarter-bridge records on one
-    solve (the study's Fig. 6 3D panel)."""
-    solid = solve_solid(source, options)
+    solve (the study's Fig. 6 3D panel): ``solved`` (modes up to the cutoff at least), or the
+    source solved at ``options.h_mm``."""
+    solid = solve_solid(source, options) if solved is None else solved
     return tuple(measure(source, solid, replace(options, eccentric_mm=e), damping)
                  for e in (0.0, PANEL_ECCENTRIC_MM))

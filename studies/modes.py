@@ -149,12 +149,13 @@ def solid_modes_result(source: SolidSource, options: ModesOptions, *,
     from chisel.geometry.refine import predicted_dofs
     from chisel.geometry.tetmesh import check_extent, read_vtu
     from chisel.studies.compare import mesh_info
-    from chisel.studies.convergence.certified import single_level
+    from chisel.studies.convergence.certified import CertifyOptions, single_level
     from chisel.studies.memory import check_dofs, check_source
 
     if options.mesh is None:
         check_source(source, h_mm=options.h_mm, order=2, bound_gb=max_memory_gb)
-        level = single_level(source, h_mm=options.h_mm, n_axial=options.n_axial)
+        level = single_level(source, h_mm=options.h_mm,
+                             options=CertifyOptions(n_axial=options.n_axial))
         return SolidModesResult(axial=level.axial, mesh=mesh_info(level.axial, options.h_mm),
                                 source=f"graded level of {source.label}", tet_mesh=level.mesh)
     mesh = read_vtu(options.mesh, units=options.mesh_units)

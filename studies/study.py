@@ -33,9 +33,9 @@ from typing import Any
 
 from chisel.geometry import ChiselParams
 from chisel.geometry.source import Capability, SolidSource, SourceDescription
-from chisel.studies.compare import STUDY_RTOL, CompareOptions
+from chisel.studies.compare import BUDGET_H0_MM, BUDGET_RTOL, STUDY_RTOL, CompareOptions
 from chisel.studies.comparison import Comparison
-from chisel.studies.convergence.certified import CertifyOptions
+from chisel.studies.convergence.certified import CertifyOptions, FinestLevel
 from chisel.studies.convergence.nested import Convergence3DResult, Sweep3DOptions
 from chisel.studies.convergence.richardson import ConvergenceResult
 from chisel.studies.damping_law import DampingLawOptions
@@ -70,8 +70,8 @@ class StudyOptions:
     #: the certified 3D sequence (its ``n_axial`` is the study's)
     certify: CertifyOptions = field(default_factory=lambda: CertifyOptions(rtol=STUDY_RTOL))
     budget: bool = True  #: error budget on the simpler solids
-    budget_rtol: float = 2e-3  #: the budget solids' request [-]
-    budget_h0_mm: float = 12.0  #: the budget solids' coarsest level [mm]
+    budget_rtol: float = BUDGET_RTOL  #: the budget solids' request [-]
+    budget_h0_mm: float = BUDGET_H0_MM  #: the budget solids' coarsest level [mm]
     method_checks: bool = False  #: the nested refinement and the faceting sweep
     conv_h_mm: float = 6.0  #: method checks: base mesh of the nested refinement [mm]
     conv_levels: int = 2  #: method checks: refinement levels (P2; P1 gets one more)
@@ -105,10 +105,12 @@ class StudyOptions:
 
         return memory_bound(self.max_memory_gb)
 
-    def compare_options(self, bound_gb: float) -> CompareOptions:
-        """The comparison these options ask for, its levels bounded by ``bound_gb`` [GB]."""
-        return CompareOptions(n_axial=self.n_axial,
-                              certify=replace(self.certify, max_memory_gb=bound_gb),
+    def compare_options(self, bound_gb: float, *, gauge: bool = False) -> CompareOptions:
+        """The comparison these options ask for, its levels bounded by ``bound_gb`` [GB]; with
+        ``gauge``, its levels also solve the modes of the gauge record (its cutoff)."""
+        certify = replace(self.certify, max_memory_gb=bound_gb,
+                          modes_below_hz=self.gauge_cutoff_hz if gauge else 0.0)
+        return CompareOptions(n_axial=self.n_axial, certify=certify,
                               budget=self.budget, budget_rtol=self.budget_rtol,
                               budget_h0_mm=self.budget_h0_mm,
                               damping=self.damping, mesh_cache=self.mesh_cache)
@@ -196,26 +198,34 @@ class StudyResult:
             "renders": self.renders.to_dict(), "figures": self.figures.to_dict()}
 
 
-def _compare(source: SolidSource, options: StudyOptions) -> tuple[Comparison, RenderSet]:
+def _compare(source: SolidSource, options: StudyOptions,
+             finest: list[FinestLevel]) -> tuple[Comparison, RenderSet]:
+    """The comparison and the modes to render; its finest level is appended to ``finest``."""
     from chisel.studies.compare import compare_with_modes
     from chisel.studies.report.render import pick_modes
 
-    comparison, finest = compare_with_modes(source,
-                                            options.compare_options(options.memory_bound_gb()))
-    renders = pick_modes(finest.mesh, finest.axial, n_axial=options.n_axial,
+    gauge = source.supports(Capability.GAUGE_3D)
+    comparison, level = compare_with_modes(
+        source, options.compare_options(options.memory_bound_gb(), gauge=gauge))
+    finest.append(level)
+    renders = pick_modes(level.mesh, level.axial, n_axial=options.n_axial,
                          n_bending=options.n_bending)
     return comparison, renders
 
 
-def _gauge_3d(source: SolidSource, options: StudyOptions,
-              h_mm: float) -> tuple[Measurement3D, ...]:
-    """The Fig. 6 3D panel's records on the finest certified level's mesh (``h_mm``)."""
-    from chisel.studies.measurement import Simulate3DOptions, panel_records
+def _gauge_3d(source: SolidSource, options: StudyOptions, comparison: Comparison,
+              finest: list[FinestLevel]) -> tuple[Measurement3D, ...]:
+    """The Fig. 6 3D panel's records on the modes of the comparison's finest level: those
+    this run computed (``finest``), or the level solved again as it was."""
+    from chisel.studies.compare import finest_again
+    from chisel.studies.measurement import Simulate3DOptions, SolvedSolid, panel_records
 
     log.info("3D gauge records (Fig. 6 3D panel)")
-    o = Simulate3DOptions(h_mm=h_mm, cutoff_hz=options.gauge_cutoff_hz, check_cutoff=False,
-                          duration=4e-3, cache_dir=options.mesh_cache)
-    return panel_records(source, o, options.damping)
+    level = finest[0] if finest else finest_again(
+        source, options.compare_options(options.memory_bound_gb(), gauge=True), comparison)
+    o = Simulate3DOptions(h_mm=comparison.mesh.h_mm, cutoff_hz=options.gauge_cutoff_hz,
+                          check_cutoff=False, duration=4e-3, cache_dir=options.mesh_cache)
+    return panel_records(source, o, options.damping, solved=SolvedSolid.from_axial(level.axial))
 
 
 def _convergence_1d(source: SolidSource, options: StudyOptions) -> ConvergenceResult:
@@ -234,7 +244,9 @@ def step_inputs(source: SolidSource, options: StudyOptions) -> dict[str, dict]:
     """
     rod = source_inputs(source, rod=True)
     solid = source_inputs(source)
-    compare = asdict(options.compare_options(1.0)) | {"max_memory_gb": options.max_memory_gb}
+    gauge = source.supports(Capability.GAUGE_3D)
+    compare = (asdict(options.compare_options(1.0, gauge=gauge))
+               | {"max_memory_gb": options.max_memory_gb})
     return {
         "paper": rod,
         "converge-1d": {**rod, "levels": options.levels_1d, "n_axial": options.n_axial},
@@ -257,13 +269,14 @@ def run_study(source: SolidSource, options: StudyOptions, *, cache: StepCache,
                       code=CODE_1D)[0] if source.supports(Capability.PAPER) else None
     conv1d, _ = cache.run("converge-1d", lambda: _convergence_1d(source, options),
                           inputs=inputs["converge-1d"], code=CODE_1D)
-    (comparison, renders), _ = cache.run("compare", lambda: _compare(source, options),
+    finest: list[FinestLevel] = []  # the compare step's finest level, if computed now
+    (comparison, renders), _ = cache.run("compare", lambda: _compare(source, options, finest),
                                          inputs=inputs["compare"], code=CODE_3D)
     gauge = None
     if source.supports(Capability.GAUGE_3D):
-        h_finest = comparison.mesh.h_mm
-        gauge, _ = cache.run("gauge-3d", lambda: _gauge_3d(source, options, h_finest),
+        gauge, _ = cache.run("gauge-3d", lambda: _gauge_3d(source, options, comparison, finest),
                              inputs=inputs["gauge-3d"], code=CODE_GAUGE)
+    finest.clear()
     checks = None
     if options.method_checks:
         checks = convergence_3d(source, options.sweep_options(), cache=cache)

@@ -44,7 +44,6 @@ Damping from a strain record:
 from __future__ import annotations
 
 import importlib
-from importlib.metadata import PackageNotFoundError, version
 from typing import Any
 
 #: public name -> module defining it; imported on first use, so ``chisel`` starts fast
@@ -71,10 +70,7 @@ _ENTRY_POINTS = {
     "CertifyOptions": "chisel.studies.convergence.certified",
 }
 
-try:
-    __version__ = version("chisel-dynamics")
-except PackageNotFoundError:  # a source tree that was never installed
-    __version__ = "0+unknown"
+__version__ = "0.1.0"  #: the distribution's version (pyproject.toml reads it from here)
 
 __all__ = ["__version__", *sorted(_ENTRY_POINTS)]
 

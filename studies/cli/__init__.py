@@ -1,9 +1,12 @@
-"""The ``chisel`` command line: a thin layer over the study functions.
+"""The ``chisel`` command line: argparse only, a thin layer over the study functions.
 
-Each subcommand lives in a module of :mod:`chisel.studies.cli` exposing
-``register(subparsers, common)``; the parser it adds sets ``func(args, params) -> int``.
+Each command lives in a module of this package exposing ``register(subparsers, common)``
+(:data:`chisel.studies.cli.commands.COMMANDS`); the parser it adds sets
+``func(args, params) -> int``, and its text output is formatted from the typed results.
+Only the module of the command being run is imported, so a command starts with what it uses.
 Parameters (``--config``, ``--set``) are validated before any command runs, so bad input
-fails fast, exits non-zero and writes nothing.
+fails fast, exits non-zero and writes nothing. The shared option groups are
+:mod:`.options`; progress bars and log lines are :mod:`.progress`.
 """
 
 from __future__ import annotations
@@ -17,24 +20,8 @@ import traceback
 from collections.abc import Sequence
 
 from chisel import __version__
-from chisel.geometry import make_params
+from chisel.studies.cli.commands import COMMANDS
 from chisel.studies.cli.progress import StderrHandler, ours_or_warning
-from chisel.studies.report.output import command_context
-
-COMMAND_MODULES = (
-    "chisel.studies.cli.params",
-    "chisel.studies.cli.paper",
-    "chisel.studies.cli.simulate",
-    "chisel.studies.cli.identify",
-    "chisel.studies.cli.converge",
-    "chisel.studies.cli.study",
-    "chisel.studies.cli.render",
-    "chisel.studies.cli.geometry",
-    "chisel.studies.cli.modes",
-    "chisel.studies.cli.compare",
-    "chisel.studies.cli.export",
-    "chisel.studies.cli.sweep",
-)
 
 
 def common_options() -> argparse.ArgumentParser:
@@ -56,16 +43,20 @@ def common_options() -> argparse.ArgumentParser:
     return common
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The full parser, one subcommand per registered module."""
+def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    """The parser: the command named in ``argv`` registered by its module, every other
+    command a summary line (``chisel --help`` lists them from these)."""
     parser = argparse.ArgumentParser(
         prog="chisel", description="Axial dynamics of a hammer-drill chisel (1D rod and 3D FEM)."
     )
     parser.add_argument("--version", action="version", version=f"chisel {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     common = common_options()
-    for name in COMMAND_MODULES:
-        importlib.import_module(name).register(sub, common)
+    for name in [a for a in (argv or ()) if a in COMMANDS][:1]:
+        importlib.import_module(f"chisel.studies.cli.{COMMANDS[name][0]}").register(sub, common)
+    for name, (_, text) in COMMANDS.items():
+        if name not in sub.choices:
+            sub.add_parser(name, help=text)
     return parser
 
 
@@ -114,13 +105,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     Ctrl-C. Errors print as one line ``chisel CMD: error: ...``; ``--verbose`` adds the
     traceback.
     """
+    argv = list(sys.argv[1:] if argv is None else argv)
     try:
-        args = build_parser().parse_args(argv)
+        args = build_parser(argv).parse_args(argv)
     except KeyboardInterrupt:  # while the command modules load
         print("chisel: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     _configure_logging(args)
     try:
+        from chisel.geometry import make_params
+        from chisel.studies.report.output import command_context
+
         params = make_params(args.config, args.overrides)
         args.context = command_context(args, params)
         return int(args.func(args, params) or 0)

@@ -6,6 +6,7 @@ import argparse
 
 from chisel.geometry import ChiselParams
 from chisel.studies.cli import options as opts
+from chisel.studies.cli.commands import summary
 from chisel.studies.compare import STUDY_RTOL, CompareOptions
 from chisel.studies.comparison import AxialRow, Comparison, RodName
 from chisel.studies.report.output import format_table, print_json
@@ -13,9 +14,7 @@ from chisel.studies.report.output import format_table, print_json
 
 def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
     """Add ``compare``."""
-    c = sub.add_parser("compare", parents=[common],
-                       help="1D rods vs the certified 3D solid: axial frequencies ± error bars, "
-                            "MAC, area assumptions, error budget, damping")
+    c = sub.add_parser("compare", parents=[common], help=summary("compare"))
     c.add_argument("--n-axial", type=int, default=None,
                    help=f"axial modes compared (default {CompareOptions().n_axial})")
     c.add_argument("--no-budget", action="store_true",

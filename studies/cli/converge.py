@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 from chisel.geometry import ChiselParams
 from chisel.studies.cli import options as opts
+from chisel.studies.cli.commands import summary
 from chisel.studies.cli.progress import command_progress
 from chisel.studies.convergence.nested import Sweep3DOptions
 from chisel.studies.convergence.richardson import ConvergenceResult
@@ -29,8 +30,7 @@ DEFAULT_3D_KIND = "uniform_cylinder"
 
 def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
     """Add ``converge``."""
-    c = sub.add_parser("converge", parents=[common],
-                       help="mesh convergence of the axial frequencies (1D rod or 3D solid)")
+    c = sub.add_parser("converge", parents=[common], help=summary("converge"))
     c.add_argument("--model", choices=("1d", "3d"), required=True)
     d = partial(opts.default_of, Sweep3DOptions)
     c.add_argument("--levels", type=int, default=None,

@@ -19,6 +19,7 @@ from chisel.geometry import ChiselParams
 from chisel.geometry.mesh import DEFAULT_H_MM
 from chisel.geometry.source import SolidSource
 from chisel.studies.cli import options as opts
+from chisel.studies.cli.commands import summary
 from chisel.studies.report.output import atomic_path, format_table, print_json
 
 FORMATS = {"inp": (".inp",)}  #: export format and the file suffixes it allows
@@ -28,9 +29,7 @@ EXTRA_MODES = 2  #: modes asked for beyond the inertia count below that cutoff
 
 def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
     """Add ``export``."""
-    e = sub.add_parser("export", parents=[common],
-                       help="the 3D model as a CalculiX/Abaqus .inp (mesh, material, clamp, "
-                            "*FREQUENCY)")
+    e = sub.add_parser("export", parents=[common], help=summary("export"))
     e.add_argument("--format", choices=tuple(FORMATS), default="inp", help="file format (inp)")
     where = e.add_mutually_exclusive_group()
     where.add_argument("--h-mm", type=float, default=None,

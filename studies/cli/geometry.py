@@ -10,6 +10,7 @@ from typing import Any
 from chisel.geometry import ChiselParams
 from chisel.geometry.mesh import DEFAULT_H_MM, MESHERS, check_request
 from chisel.studies.cli import options as opts
+from chisel.studies.cli.commands import summary
 from chisel.studies.report.output import atomic_path, check_writable, format_table, print_json
 
 _SUFFIXES = {"step": (".step", ".stp"), "stl": (".stl",), "out": (".vtu",)}
@@ -17,8 +18,7 @@ _SUFFIXES = {"step": (".step", ".stp"), "stl": (".stl",), "out": (".vtu",)}
 
 def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
     """Add ``geometry`` and ``mesh``."""
-    g = sub.add_parser("geometry", parents=[common],
-                       help="the solid: its sections and sliced areas, STEP/STL")
+    g = sub.add_parser("geometry", parents=[common], help=summary("geometry"))
     g.add_argument("--step", type=Path, metavar="FILE", help="write the solid as STEP (mm)")
     g.add_argument("--stl", type=Path, metavar="FILE", help="write the solid as STL (mm)")
     g.add_argument("--samples", type=int, default=8, metavar="N",
@@ -26,7 +26,7 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
     opts.add_source_options(g, kind=True)
     g.set_defaults(func=run_geometry)
 
-    m = sub.add_parser("mesh", parents=[common], help="tetrahedral mesh with tags, as VTU")
+    m = sub.add_parser("mesh", parents=[common], help=summary("mesh"))
     m.add_argument("--h-mm", type=float, default=DEFAULT_H_MM,
                    help=f"target element size [mm] (default {DEFAULT_H_MM:g})")
     m.add_argument("--out", type=Path, default=Path("out/chisel.vtu"), metavar="FILE.vtu")

@@ -8,6 +8,7 @@ import math
 from pathlib import Path
 
 from chisel.geometry import ChiselParams
+from chisel.studies.cli.commands import summary
 from chisel.studies.report.output import atomic_path, format_table, print_json, save_figure
 
 log = logging.getLogger(__name__)
@@ -15,8 +16,7 @@ log = logging.getLogger(__name__)
 
 def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
     """Add ``identify`` and ``synth``."""
-    p = sub.add_parser("identify", parents=[common],
-                       help="f, xi per mode and Rayleigh alpha, beta from strain records",
+    p = sub.add_parser("identify", parents=[common], help=summary("identify"),
                        description="Identify every stable mode of each record (stabilisation "
                                    "diagram, then a least-squares fit over every sample); with "
                                    "several files also one joint fit of all of them.",
@@ -56,8 +56,7 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
                    help="write the stabilisation diagram (one per file with several files)")
     p.set_defaults(func=run_identify)
 
-    s = sub.add_parser("synth", parents=[common],
-                       help="write a synthetic free-decay record (CSV, TDMS or UFF 58 by suffix)")
+    s = sub.add_parser("synth", parents=[common], help=summary("synth"))
     s.add_argument("out", type=Path, metavar="OUT.csv|OUT.tdms")
     s.add_argument("--mode", nargs=3, type=float, action="append", metavar=("F_HZ", "XI", "AMP"),
                    help="a mode: natural frequency, damping ratio, amplitude (repeatable); "

@@ -11,6 +11,7 @@ from typing import Any
 
 from chisel.geometry import ChiselParams
 from chisel.studies.cli import options as opts
+from chisel.studies.cli.commands import summary
 from chisel.studies.comparison import RodName
 from chisel.studies.modes import MODELS, ModesOptions, RodModesResult, SolidModesResult
 from chisel.studies.report.output import check_writable, format_table, print_json
@@ -23,8 +24,7 @@ _MODES_OPTIONS = {"n_axial": "n_axial", "elements": "elements",
 def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
     """Add ``modes``."""
     d = partial(opts.default_of, ModesOptions)
-    m = sub.add_parser("modes", parents=[common],
-                       help="natural modes: the 1D rods, or the 3D solid with its axial modes")
+    m = sub.add_parser("modes", parents=[common], help=summary("modes"))
     m.add_argument("--model", choices=MODELS, required=True)
     m.add_argument("--n-axial", type=int, help=f"axial modes wanted (default {d('n_axial')})")
     m.add_argument("--elements", type=int, nargs=4, metavar="N",

@@ -9,6 +9,7 @@ from chisel.fem1d import PAPER_ELEMENTS
 from chisel.geometry import ChiselParams
 from chisel.geometry.source import parametric_source
 from chisel.studies.calibrate import DEFAULT_FIT, TABLE1_HZ, calibrate
+from chisel.studies.cli.commands import summary
 from chisel.studies.paper import PAPER, reproduce_paper
 from chisel.studies.report.output import (
     check_writable,
@@ -25,12 +26,11 @@ def _elements(parser: argparse.ArgumentParser) -> None:
 
 def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
     """Add ``paper`` and ``calibrate``."""
-    p = sub.add_parser("paper", parents=[common], help="reproduce the paper's tables and Fig. 6")
+    p = sub.add_parser("paper", parents=[common], help=summary("paper"))
     p.add_argument("--out", type=Path, default=Path("out"), help="directory for fig6.png")
     p.set_defaults(func=run_paper)
 
-    c = sub.add_parser("calibrate", parents=[common],
-                       help="fit parameters to target natural frequencies")
+    c = sub.add_parser("calibrate", parents=[common], help=summary("calibrate"))
     c.add_argument("--fit", nargs="+", default=list(DEFAULT_FIT), metavar="NAME")
     c.add_argument("--targets-hz", type=float, nargs="+", default=list(TABLE1_HZ), metavar="F")
     _elements(c)

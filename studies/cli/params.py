@@ -5,12 +5,13 @@ from __future__ import annotations
 import argparse
 
 from chisel.geometry import ChiselParams, parameter_table
+from chisel.studies.cli.commands import summary
 from chisel.studies.report.output import format_table, print_json
 
 
 def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
     """Add ``params``."""
-    p = sub.add_parser("params", parents=[common], help="list the chisel parameters")
+    p = sub.add_parser("params", parents=[common], help=summary("params"))
     p.set_defaults(func=run)
 
 

@@ -9,6 +9,7 @@ from pathlib import Path
 from chisel.geometry import ChiselParams
 from chisel.geometry.mesh import DEFAULT_H_MM
 from chisel.studies.cli import options as opts
+from chisel.studies.cli.commands import summary
 from chisel.studies.cli.progress import command_progress
 from chisel.studies.report.output import check_writable, print_json
 from chisel.studies.study import StudyOptions
@@ -16,8 +17,7 @@ from chisel.studies.study import StudyOptions
 
 def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
     """Add ``render``."""
-    r = sub.add_parser("render", parents=[common],
-                       help="PNG of each mode (deformed, coloured by |u|), GIF, VTU; no display")
+    r = sub.add_parser("render", parents=[common], help=summary("render"))
     r.add_argument("--out", type=Path, default=Path("out"), help="output directory (out)")
     r.add_argument("--h-mm", type=float, default=DEFAULT_H_MM,
                    help=f"size of the graded curved level [mm] (default {DEFAULT_H_MM:g})")
@@ -34,7 +34,7 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
 
 def run(args: argparse.Namespace, params: ChiselParams) -> int:
     """Mesh, solve (P2), pick the modes, write the pictures; print what was written."""
-    from chisel.studies.convergence.certified import single_level
+    from chisel.studies.convergence.certified import CertifyOptions, single_level
     from chisel.studies.memory import check_source, memory_bound
     from chisel.studies.report.figures import write_renders
     from chisel.studies.report.render import pick_modes
@@ -48,7 +48,7 @@ def run(args: argparse.Namespace, params: ChiselParams) -> int:
     check_writable(args.out, option="--out", directory=True)
     check_source(source, h_mm=args.h_mm, order=2, bound_gb=memory_bound(args.max_memory_gb))
     with command_progress(args):
-        level = single_level(source, h_mm=args.h_mm, n_axial=args.axial,
+        level = single_level(source, h_mm=args.h_mm, options=CertifyOptions(n_axial=args.axial),
                              cache_dir=args.mesh_cache)
         renders = pick_modes(level.mesh, level.axial, n_axial=args.axial,
                              n_bending=args.bending)

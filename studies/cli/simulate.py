@@ -15,6 +15,7 @@ from chisel.fem1d import PAPER_ELEMENTS
 from chisel.geometry import ChiselParams
 from chisel.geometry.source import Capability, SolidSource
 from chisel.studies.cli import options as opts
+from chisel.studies.cli.commands import summary
 from chisel.studies.measurement import Simulate3DOptions
 from chisel.studies.memory import memory_bound
 from chisel.studies.report.output import (
@@ -39,9 +40,7 @@ class _DeprecatedImpulse(argparse.Action):
 
 def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
     """Add ``simulate``."""
-    s = sub.add_parser("simulate", parents=[common],
-                       help="free damped gauge strain after an impact, 1D rod or 3D solid "
-                            "(CSV + PNG)")
+    s = sub.add_parser("simulate", parents=[common], help=summary("simulate"))
     s.add_argument("--model", choices=("1d", "3d"), default="1d")
     opts.add_damping_options(s)
     s.add_argument("--duration-ms", type=float, default=_D.duration * 1e3)

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from chisel.geometry import ChiselParams
 from chisel.studies.cli import options as opts
+from chisel.studies.cli.commands import summary
 from chisel.studies.cli.progress import command_progress
 from chisel.studies.report.output import (
     check_writable,
@@ -20,8 +21,7 @@ from chisel.studies.study import StudyOptions
 
 def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
     """Add ``study``."""
-    s = sub.add_parser("study", parents=[common],
-                       help="paper, 1D rods and certified 3D, comparison, renders, report")
+    s = sub.add_parser("study", parents=[common], help=summary("study"))
     s.add_argument("--out", type=Path, default=Path("out"), help="output directory (out)")
     s.add_argument("--quick", action="store_true",
                    help="coarse settings (seconds; used by the test suite)")

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from chisel.geometry import ChiselParams
 from chisel.studies.cli import options as opts
+from chisel.studies.cli.commands import summary
 from chisel.studies.cli.progress import command_progress
 from chisel.studies.report.output import check_writable, dumps, output_lock
 from chisel.studies.sweep.run import RunOptions
@@ -18,8 +19,7 @@ _OPTIONS = {"workers": "workers", "scheduler": "scheduler", "memory_limit_gb": "
 
 def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
     """Add ``sweep``."""
-    s = sub.add_parser("sweep", parents=[common],
-                       help="many chisels at once (grid / LHS / Sobol) on a Dask cluster")
+    s = sub.add_parser("sweep", parents=[common], help=summary("sweep"))
     d = partial(opts.default_of, RunOptions)
     s.add_argument("spec", type=Path, metavar="SPEC.toml", help="the sweep specification")
     s.add_argument("--out", type=Path, required=True,

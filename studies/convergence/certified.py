@@ -71,8 +71,13 @@ class CertifyOptions:
     min_levels: int = 3  #: fewest levels (an order needs three)
     max_memory_gb: float = 6.0  #: a level predicted above this is not started [GB]
     grading: Grading = field(default_factory=Grading)  #: size field toward singular edges
+    #: every level also solves every mode below this [Hz] (what is computed on the finest
+    #: level needs them, e.g. a modal sum); 0: only up to past the n-th axial mode
+    modes_below_hz: float = 0.0
 
     def __post_init__(self) -> None:
+        if not self.modes_below_hz >= 0:
+            raise ValueError(f"modes_below_hz must be >= 0 Hz, got {self.modes_below_hz}")
         if not self.h0_mm > 0:
             raise ValueError(f"h0_mm must be > 0 mm, got {self.h0_mm}")
         if not 0 < self.rtol < 0.1:
@@ -186,7 +191,7 @@ def _level(source: SolidSource, material: Material, h_mm: float, options: Certif
     m = skfem_mesh(mesh)
     meshed = time.perf_counter()
     found = find_axial_modes(m, material, n_axial=options.n_axial, order=2,
-                             estimates_hz=estimates)
+                             estimates_hz=estimates, min_cutoff_hz=options.modes_below_hz)
     # the CAD volume recorded at meshing: building the solid here would load OpenCascade
     volume = mesh_volume_m3(m) / (mesh.info["cad_volume_mm3"] * MM**3) - 1.0
     level = CertifiedLevel(h_mm=h_mm, dofs=found.modes.n_dofs, axial_hz=found.axial_frequencies_hz,
@@ -256,10 +261,11 @@ def certify_axial(source: SolidSource, *, options: CertifyOptions = CertifyOptio
     return CertifiedRun(frequencies=estimate(tuple(levels), options.rtol, reason), finest=finest)
 
 
-def single_level(source: SolidSource, *, h_mm: float, n_axial: int,
+def single_level(source: SolidSource, *, h_mm: float,
+                 options: CertifyOptions = CertifyOptions(),
                  estimates_hz: NDArray[np.float64] | None = None,
                  cache_dir: Any = None) -> FinestLevel:
-    """One graded curved P2 level of ``source`` at ``h_mm`` [mm] (no error bar)."""
-    options = CertifyOptions(h0_mm=h_mm, n_axial=n_axial)
+    """One graded curved P2 level of ``source`` at ``h_mm`` [mm] (no error bar), meshed and
+    solved as a level of ``options``' sequence (its grading, ``n_axial``, ``modes_below_hz``)."""
     return _level(source, Material.from_params(source.params), h_mm, options, estimates_hz,
                   cache_dir)[1]

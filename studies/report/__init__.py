@@ -19,14 +19,14 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from chisel.studies.report.html import render_html
-from chisel.studies.report.markdown import render_markdown
-from chisel.studies.report.output import write_json, write_text
-
 
 def write_report(result: Any, out: Path) -> dict[str, str]:
     """Write results.json, report.md and report.html of ``result`` (a
     :class:`~chisel.studies.study.StudyResult`) into ``out``; their paths."""
+    from chisel.studies.report.html import render_html
+    from chisel.studies.report.markdown import render_markdown
+    from chisel.studies.report.output import write_json, write_text
+
     markdown = render_markdown(result)
     paths = {"results": write_json(out / "results.json", result.to_dict()),
              "markdown": write_text(out / "report.md", markdown),

@@ -105,7 +105,8 @@ def test_an_interrupted_study_resumes_and_matches_the_uninterrupted_run(
 
     It starts from the quick run's finished 1D and comparison entries (copied: the certified
     comparison is the costly step and is not what a resume is about), so the killed run
-    computes the 3D gauge records itself.
+    solves the comparison's finest level again for the 3D gauge records; the rerun's records
+    equal those the uninterrupted run made on the modes it had.
     """
     import shutil
 
@@ -113,17 +114,17 @@ def test_an_interrupted_study_resumes_and_matches_the_uninterrupted_run(
 
     shutil.copytree(quick / ".cache", tmp_path / ".cache",
                     ignore=shutil.ignore_patterns("gauge-3d-*"))
-    real = measurement.solve_solid
+    real = measurement.panel_records
 
     def killed(*args, **kwargs):
         raise RuntimeError("killed inside a step")
 
     args = ["study", "--quick", "--quiet", "--out", str(tmp_path), "--mesh-cache",
             str(mesh_cache)]
-    monkeypatch.setattr(measurement, "solve_solid", killed)
+    monkeypatch.setattr(measurement, "panel_records", killed)
     assert main(args) == 1  # an internal failure: one line, exit 1
     assert not (tmp_path / "results.json").exists()
-    monkeypatch.setattr(measurement, "solve_solid", real)
+    monkeypatch.setattr(measurement, "panel_records", real)
     assert main(args) == 0
     resumed = json.loads((tmp_path / "results.json").read_text())
     loaded, computed = resumed["meta"]["steps_loaded"], resumed["meta"]["steps_computed"]

@@ -109,11 +109,12 @@ def test_local_cluster_gives_the_serial_numbers(serial, cluster, meshes, tmp_pat
 @pytest.mark.slow
 def test_three_d_error_bar_holds_a_finer_solve(serial, meshes):
     """The certified bar of the case contains P2 on the next, finer level (h = 6/sqrt(2) mm)."""
-    from chisel.studies.convergence.certified import single_level
+    from chisel.studies.convergence.certified import CertifyOptions, single_level
 
     case = serial.results[0]
     p = ChiselParams().with_values(**{k: v for k, v in case.values.items() if k != "kind"})
-    fine = single_level(parametric_source(p, "nominal"), h_mm=6.0 / 2**0.5, n_axial=4,
+    fine = single_level(parametric_source(p, "nominal"), h_mm=6.0 / 2**0.5,
+                        options=CertifyOptions(n_axial=4),
                         cache_dir=meshes).axial.axial_frequencies_hz
     for f, err, ref in zip(case.f3d_hz, case.f3d_error_hz, fine, strict=True):
         assert abs(f - ref) <= err, (f, err, ref)
