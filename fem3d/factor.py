@@ -190,18 +190,22 @@ def full_from_upper(U: sp.csr_matrix) -> sp.csr_matrix:
     return sp.csr_matrix(U + U.T - sp.diags(U.diagonal()))
 
 
-def symmetric_product(U: sp.csr_matrix, X: NDArray[np.float64]) -> NDArray[np.float64]:
-    """A X for the symmetric A with upper triangle ``U``: U X + Uᵀ X − diag(U) X."""
-    d = U.diagonal()
+def symmetric_product(U: sp.csr_matrix, X: NDArray[np.float64],
+                      diagonal: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
+    """A X for the symmetric A with upper triangle ``U``: U X + Uᵀ X − diag(U) X
+    (``diagonal``: U's diagonal, if already extracted)."""
+    d = U.diagonal() if diagonal is None else diagonal
     return U @ X + U.T @ X - (d[:, None] * X if X.ndim == 2 else d * X)
 
 
 def symmetric_operator(U: sp.csr_matrix) -> Any:
-    """A as a ``LinearOperator`` from its upper triangle ``U`` (no full copy)."""
+    """A as a ``LinearOperator`` from its upper triangle ``U`` (no full copy; the diagonal
+    extracted once, not per product)."""
     from scipy.sparse.linalg import LinearOperator
 
-    return LinearOperator(U.shape, matvec=lambda x: symmetric_product(U, x),
-                          matmat=lambda X: symmetric_product(U, X), dtype=U.dtype)
+    d = U.diagonal()
+    return LinearOperator(U.shape, matvec=lambda x: symmetric_product(U, x, d),
+                          matmat=lambda X: symmetric_product(U, X, d), dtype=U.dtype)
 
 
 def count_eigenvalues_below(K: sp.csr_matrix, M: sp.csr_matrix, sigma: float) -> int:

@@ -37,10 +37,11 @@ if TYPE_CHECKING:
 #: which keeps the faceting area loss of the 10 mm shank near 0.5 % at h = 3 mm).
 CURVATURE_ELEMENTS_PER_H = 2.0
 MIN_CIRCLE_ELEMENTS = 16  #: fewest elements on a full circle, whatever h
-#: Graded meshes: no size below this × h (gmsh's ``Mesh.MeshSizeMin``). It bounds the
-#: curvature sizing of the drawing's fillet-thin blade corners (radii down to ~0.02 mm, which
-#: made gmsh take minutes); the grading's own floor stays above it for h >= 2 mm.
-GRADED_FLOOR_PER_H = 0.1
+#: No element below this × h (gmsh's ``Mesh.MeshSizeMin``), uniform or graded: curvature
+#: sizing on the drawing's blade corners (radii down to ~0.02 mm) would otherwise make a
+#: size-h mesh hundreds of times its estimate; the grading's own floor stays above it for
+#: h >= 2 mm.
+SIZE_FLOOR_PER_H = 0.1
 #: gmsh element types: (tetrahedron, triangle) of order 1 and 2
 _GMSH_TYPES = {1: (4, 2), 2: (11, 9)}
 #: gmsh's local edges of the 10-node tet, in the order of its nodes 4..9
@@ -56,7 +57,8 @@ def gmsh_options(h_mm: float) -> dict[str, Any]:
     """The gmsh settings of a uniform mesh at size ``h_mm`` (also the cache key's mesher part):
     the shared ones and gmsh's curvature sizing."""
     return gmsh_base_options(h_mm) | {"curvature_elements_per_h": CURVATURE_ELEMENTS_PER_H,
-                                      "min_circle_elements": MIN_CIRCLE_ELEMENTS}
+                                      "min_circle_elements": MIN_CIRCLE_ELEMENTS,
+                                      "floor_per_h": SIZE_FLOOR_PER_H}
 
 
 def circle_elements(p: ChiselParams, h_mm: float) -> int:
@@ -96,6 +98,7 @@ def _configure(gmsh: Any, h_mm: float, circle: int | None) -> None:
         gmsh.option.setNumber(name, options["threads"])
     gmsh.option.setString("Geometry.OCCTargetUnit", "MM")
     gmsh.option.setNumber("Mesh.MeshSizeMax", h_mm)
+    gmsh.option.setNumber("Mesh.MeshSizeMin", SIZE_FLOOR_PER_H * h_mm)
     gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", circle or 0)
     gmsh.option.setNumber("Mesh.Algorithm3D", options["algorithm3d"])
     gmsh.option.setNumber("Mesh.Optimize", options["optimize"])
@@ -141,7 +144,6 @@ def _generate(gmsh: Any, step: Path, ends: EndPlanes, h_mm: float, grading: Grad
 
         info = size_fields(gmsh, shape, ends, h_mm=h_mm, grading=grading)
         gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
-        gmsh.option.setNumber("Mesh.MeshSizeMin", GRADED_FLOOR_PER_H * h_mm)
     gmsh.model.mesh.generate(3)
     if order == 2:
         gmsh.model.mesh.setOrder(2)
@@ -159,7 +161,7 @@ def gmsh_tets(shape: Any, ends: EndPlanes, *, h_mm: float, grading: Grading | No
     ``ends``, which must then be ``ChiselParams``). ``sized``: the size comes from
     :func:`chisel.geometry.graded_mesh.size_fields` instead (curved faces by radius,
     ``grading``'s law if given; no curvature sizing by gmsh, no size extended from the
-    boundary, nothing below :data:`GRADED_FLOOR_PER_H` × h). Tets are re-oriented to positive
+    boundary). Nothing is below :data:`SIZE_FLOOR_PER_H` × h. Tets are re-oriented to positive
     volume (the corners; mid-edge nodes follow their edge) and unused nodes (CAD vertices)
     dropped.
     """

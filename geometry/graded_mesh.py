@@ -355,10 +355,10 @@ def _quadratic(points: NDArray, tets10: NDArray, tags: dict) -> tuple:
 
 def graded_options(h_mm: float, grading: Grading | None, order: int) -> dict[str, Any]:
     """Every setting that changes a graded mesh (the cache key's mesher part)."""
-    from chisel.geometry.gmsh_mesh import GRADED_FLOOR_PER_H, gmsh_base_options
+    from chisel.geometry.gmsh_mesh import SIZE_FLOOR_PER_H, gmsh_base_options
 
     sizing = {"arc_ref_mm": ARC_REF_MM, "one_element_turn_rad": ONE_ELEMENT_TURN_RAD,
-              "floor_per_h": GRADED_FLOOR_PER_H, "extend_from_boundary": 0}
+              "floor_per_h": SIZE_FLOOR_PER_H, "extend_from_boundary": 0}
     return gmsh_base_options(h_mm) | sizing | {
         "grading": asdict(grading) if grading else None, "order": int(order),
         "graded_format": GRADED_FORMAT}

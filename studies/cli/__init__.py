@@ -12,12 +12,16 @@ fails fast, exits non-zero and writes nothing. The shared option groups are
 from __future__ import annotations
 
 import argparse
+import contextlib
 import errno
 import importlib
 import logging
+import os
+import signal
 import sys
 import traceback
 from collections.abc import Sequence
+from typing import Any
 
 from chisel import __version__
 from chisel.studies.cli.commands import COMMANDS
@@ -60,6 +64,16 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
     return parser
 
 
+def _parse(parser: argparse.ArgumentParser, argv: list[str]) -> argparse.Namespace:
+    """Parse ``argv``; an option the command does not know is reported by the command's
+    parser (its usage line and ``chisel CMD: error:``), not the top-level one."""
+    args, extra = parser.parse_known_args(argv)
+    if extra:
+        sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+        sub.choices[args.command].error(f"unrecognized arguments: {' '.join(extra)}")
+    return args
+
+
 def _configure_logging(args: argparse.Namespace) -> None:
     """INFO from chisel (WARNING with ``--quiet``/``--json``); others only with ``--verbose``."""
     if args.verbose:
@@ -75,6 +89,7 @@ def _configure_logging(args: argparse.Namespace) -> None:
 #: OS errors that mean a machine or file-system fault (exit 1), not a bad path (exit 2).
 _INTERNAL_ERRNOS = (errno.ENOSPC, errno.EIO, errno.ENOMEM, errno.EDQUOT)
 EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 2, 1, 130  #: exit statuses besides 0
+EXIT_CLOSED_PIPE = 141  #: 128 + SIGPIPE, what a shell reports for a writer whose pipe closed
 
 
 def _os_error_text(err: OSError) -> str:
@@ -97,6 +112,36 @@ def _failure(err: BaseException) -> tuple[int, str]:
     return EXIT_INTERNAL, f"internal failure ({type(err).__name__}: {err})"
 
 
+class _Interrupts:
+    """Records a Ctrl-C before raising it: a SIGINT that lands inside a C extension can
+    surface as another exception (an ``ImportError: initialization failed``), which is
+    still an interruption."""
+
+    def __init__(self) -> None:
+        self.seen = False
+
+    def __enter__(self) -> _Interrupts:
+        self._previous = signal.getsignal(signal.SIGINT)
+        if self._previous is signal.default_int_handler:
+            signal.signal(signal.SIGINT, self._handle)
+        return self
+
+    def _handle(self, signum: int, frame: Any) -> None:
+        self.seen = True
+        raise KeyboardInterrupt
+
+    def __exit__(self, *exc: object) -> None:
+        if self._previous is signal.default_int_handler:
+            signal.signal(signal.SIGINT, self._previous)
+
+
+def _closed_pipe() -> int:
+    """Stdout's reader went away (``chisel params | head``): stop quietly, as ``cat`` does."""
+    with contextlib.suppress(OSError):
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    return EXIT_CLOSED_PIPE
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``chisel`` with ``argv`` (default: ``sys.argv[1:]``); return the exit status.
 
@@ -107,29 +152,41 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     argv = list(sys.argv[1:] if argv is None else argv)
     try:
-        args = build_parser(argv).parse_args(argv)
+        args = _parse(build_parser(argv), argv)
     except KeyboardInterrupt:  # while the command modules load
         print("chisel: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     _configure_logging(args)
+    interrupts = _Interrupts()
     try:
         from chisel.geometry import make_params
         from chisel.studies.report.output import command_context
 
         params = make_params(args.config, args.overrides)
         args.context = command_context(args, params)
-        return int(args.func(args, params) or 0)
+        with interrupts:
+            status = int(args.func(args, params) or 0)
+        sys.stdout.flush()
+        return status
     except KeyboardInterrupt:
-        print(f"chisel {args.command}: interrupted; rerun the same command to resume",
-              file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return _interrupted(args)
+    except BrokenPipeError:
+        return _closed_pipe()
     except Exception as err:  # the one error path of every command
+        if interrupts.seen:
+            return _interrupted(args)
         status, text = _failure(err)
         if args.verbose:
             traceback.print_exc()
         hint = "" if args.verbose or status == EXIT_BAD_INPUT else " (--verbose: traceback)"
         print(f"chisel {args.command}: error: {text}{hint}", file=sys.stderr)
         return status
+
+
+def _interrupted(args: argparse.Namespace) -> int:
+    print(f"chisel {args.command}: interrupted; rerun the same command to resume",
+          file=sys.stderr)
+    return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

@@ -15,6 +15,10 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
     p.set_defaults(func=run)
 
 
+#: ``chisel params`` fits a terminal this wide; the meaning column wraps
+WIDTH = 100
+
+
 def run(args: argparse.Namespace, params: ChiselParams) -> int:
     """Print the parameter table (``--json``: a list of {name, unit, default, value, min, max})."""
     table = parameter_table(params)
@@ -27,5 +31,6 @@ def run(args: argparse.Namespace, params: ChiselParams) -> int:
          f"{r['max']:g}{']' if r['max_inclusive'] else ')'}", r["doc"])
         for r in table
     ]
-    print(format_table(("name", "unit", "value", "default", "allowed", "meaning"), rows))
+    print(format_table(("name", "unit", "value", "default", "allowed", "meaning"), rows,
+                       width=WIDTH))
     return 0

@@ -212,10 +212,33 @@ def save_figure(fig: Any, path: str | Path, **kwargs: Any) -> Path:
     return Path(path)
 
 
-def format_table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
-    """A plain aligned text table (numbers formatted with ``:g``-like rules by the caller)."""
+def format_table(header: Sequence[str], rows: Sequence[Sequence[Any]], *,
+                 width: int | None = None) -> str:
+    """A plain aligned text table (numbers formatted by the caller): text columns flush left,
+    numbers flush right; with ``width``, the last column wraps so that no line is longer."""
+    import textwrap
+
     cells = [list(map(str, header))] + [[str(c) for c in row] for row in rows]
     widths = [max(len(r[i]) for r in cells) for i in range(len(header))]
-    lines = ["  ".join(c.rjust(w) for c, w in zip(r, widths, strict=True)) for r in cells]
+    if width is not None:
+        widths[-1] = max(12, min(widths[-1], width - sum(widths[:-1]) - 2 * (len(widths) - 1)))
+    numeric = [all(_is_number(r[i]) for r in cells[1:]) for i in range(len(header))]
+
+    def line(row: list[str]) -> list[str]:
+        last = textwrap.wrap(row[-1], widths[-1]) or [""]
+        first = "  ".join(c.rjust(w) if n else c.ljust(w)
+                          for c, w, n in zip(row[:-1], widths, numeric, strict=False))
+        indent = " " * len(first)
+        return [f"{first}  {last[0]}".rstrip()] + [f"{indent}  {x}" for x in last[1:]]
+
+    lines = [x for r in cells for x in line(r)]
     lines.insert(1, "  ".join("-" * w for w in widths))
     return "\n".join(lines)
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
