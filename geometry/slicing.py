@@ -15,6 +15,10 @@ from ``BRepGProp.SurfaceProperties`` (exact on the B-rep up to OCC's integration
   :data:`MIN_SPACING_MM`), and the interpolant tabulated every :data:`DENSE_MM`; slices sit
   :data:`PLANE_OFFSET_MM` inside each break.
 
+The polar moment of each slice about its centroid, J = I_xx + I_yy (OCC's surface inertia),
+is sampled and interpolated with the areas (the halving follows A alone) into J(z), the
+rod's lateral inertia (Rayleigh–Love).
+
 The sections are the runs of intervals of constant area (to :data:`CONSTANT_REL`) and the runs
 of intervals where it varies, split at every jump.
 """
@@ -47,6 +51,13 @@ def section_area_mm2(shape: Any, z_mm: float, box: Any = None) -> float:
 
     ``box`` is ``shape.BoundingBox()`` (pass it when slicing many times: it costs a slice).
     """
+    return section_properties_mm(shape, z_mm, box)[0]
+
+
+def section_properties_mm(shape: Any, z_mm: float, box: Any = None) -> tuple[float, float]:
+    """(area [mm^2], polar moment about its centroid J = I_xx + I_yy [mm^4]) of the section
+    of ``shape`` by the plane z = ``z_mm`` (0, 0 outside it): OCC's surface inertia of the
+    section face, ``GProp_GProps.MatrixOfInertia`` (about the centre of mass)."""
     from OCP.BRepAlgoAPI import BRepAlgoAPI_Common
     from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
     from OCP.BRepGProp import BRepGProp
@@ -60,7 +71,11 @@ def section_area_mm2(shape: Any, z_mm: float, box: Any = None) -> float:
     common = BRepAlgoAPI_Common(shape.wrapped, face)
     props = GProp_GProps()
     BRepGProp.SurfaceProperties_s(common.Shape(), props)
-    return float(props.Mass())
+    area = float(props.Mass())
+    if area <= 0.0:
+        return 0.0, 0.0
+    inertia = props.MatrixOfInertia()
+    return area, float(inertia.Value(1, 1) + inertia.Value(2, 2))
 
 
 def _is_jump(face: Any, z_mm: float, length_mm: float) -> bool:
@@ -83,29 +98,37 @@ def breaks_and_jumps(shape: Any, length_mm: float) -> tuple[np.ndarray, np.ndarr
 
 
 class _Slicer:
-    """Slices of one shape, counted (the bounding box computed once)."""
+    """Slices of one shape, counted (the bounding box computed once): (n, 2) arrays of
+    [area [mm^2], polar moment [mm^4]]."""
 
     def __init__(self, shape: Any) -> None:
         self.shape, self.box, self.count = shape, shape.BoundingBox(), 0
 
     def __call__(self, z: np.ndarray) -> np.ndarray:
         self.count += len(z)
-        areas = np.array([section_area_mm2(self.shape, float(zi), self.box) for zi in z])
-        if np.any(areas <= 0.0):
+        values = np.array([section_properties_mm(self.shape, float(zi), self.box) for zi in z])
+        if np.any(values[:, 0] <= 0.0):
             raise RuntimeError(f"OCC section of the solid failed at z = "
-                               f"{z[areas <= 0.0].tolist()} mm (empty inside the solid)")
-        return areas
+                               f"{z[values[:, 0] <= 0.0].tolist()} mm (empty inside the solid)")
+        return values
 
 
 def _polynomial_samples(area: _Slicer, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray]:
-    """A(z) on [lo, hi] by Chebyshev-Lobatto interpolation, halved until it predicts checks."""
+    """A(z) and J(z) on [lo, hi] by Chebyshev-Lobatto interpolation, halved until it predicts
+    the areas of two check slices."""
     k = np.arange(POLY_POINTS)
     nodes = lo + (hi - lo) * 0.5 * (1.0 - np.cos(np.pi * k / (POLY_POINTS - 1)))
-    fit = np.polynomial.Chebyshev.fit(nodes, area(nodes), POLY_POINTS - 1, domain=[lo, hi])
+    t = np.polynomial.chebyshev
+    x = (2.0 * nodes - lo - hi) / (hi - lo)
+    coefficients = t.chebfit(x, area(nodes), POLY_POINTS - 1)
+
+    def fit(z: np.ndarray) -> np.ndarray:
+        return t.chebval((2.0 * z - lo - hi) / (hi - lo), coefficients).T
+
     mid = POLY_POINTS // 2
     checks = np.array([0.5 * (nodes[0] + nodes[1]), 0.5 * (nodes[mid - 1] + nodes[mid])])
-    measured = area(checks)
-    if np.max(np.abs(fit(checks) - measured) / measured) > PROFILE_REL \
+    measured = area(checks)[:, 0]
+    if np.max(np.abs(fit(checks)[:, 0] - measured) / measured) > PROFILE_REL \
             and hi - lo > 2.0 * MIN_SPACING_MM:
         zm = 0.5 * (lo + hi)
         (z0, a0), (z1, a1) = _polynomial_samples(area, lo, zm), _polynomial_samples(area, zm, hi)
@@ -115,10 +138,11 @@ def _polynomial_samples(area: _Slicer, lo: float, hi: float) -> tuple[np.ndarray
 
 
 def _interval_samples(area: _Slicer, a: float, b: float) -> tuple[np.ndarray, np.ndarray]:
-    """(z, A) on [a, b] [mm]: three slices if constant, else :func:`_polynomial_samples`."""
+    """(z [mm], [A, J] (n, 2)) on [a, b]: three slices if constant, else
+    :func:`_polynomial_samples`."""
     z = np.array([a + PLANE_OFFSET_MM, 0.5 * (a + b), b - PLANE_OFFSET_MM])
     values = area(z)
-    if np.ptp(values) <= CONSTANT_REL * values.max():
+    if np.ptp(values[:, 0]) <= CONSTANT_REL * values[:, 0].max():
         return z, values
     return _polynomial_samples(area, float(z[0]), float(z[-1]))
 
@@ -141,6 +165,9 @@ class SlicedProfile:
     """A(z) sliced on a solid, its sections, and the solid's own length and volume [SI]."""
 
     profile: AreaProfile  #: piecewise-linear A(z) through the samples, jumps kept [m, m^2]
+    #: piecewise-linear J(z) = I_xx + I_yy about each section's centroid, through the same
+    #: samples, jumps kept [m, m^4] (an :class:`AreaProfile` of another quantity)
+    polar_moment: AreaProfile
     sections: tuple[ProfileSection, ...]  #: clamp upward
     jumps_m: tuple[float, ...]  #: z of the area jumps [m]
     length_m: float  #: solid length along z [m]
@@ -179,7 +206,7 @@ def sliced_profile(shape: Any, length_mm: float) -> SlicedProfile:
     parts = [_interval_samples(area, float(a), float(b))
              for a, b in itertools.pairwise(breaks)]
     z = np.concatenate([p[0] for p in parts])
-    a = np.concatenate([p[1] for p in parts])
+    a, j = np.concatenate([p[1] for p in parts]).T
     profile = AreaProfile.from_samples(z * MM, a * MM**2, breaks=jumps * MM)
     sections = []
     for i, (z0, z1, constant, _) in enumerate(_runs(z, a, breaks, jumps)):
@@ -189,5 +216,7 @@ def sliced_profile(shape: Any, length_mm: float) -> SlicedProfile:
             area_min_m2=float(inside.min()), area_max_m2=float(inside.max()),
             mean_area_m2=profile.mean_area(z0 * MM, z1 * MM)))
     return SlicedProfile(profile=profile, sections=tuple(sections),
+                         polar_moment=AreaProfile.from_samples(z * MM, j * MM**4,
+                                                               breaks=jumps * MM),
                          jumps_m=tuple(float(j) * MM for j in jumps), length_m=length_mm * MM,
                          volume_m3=shape.Volume() * MM**3, samples=area.count)
