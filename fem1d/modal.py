@@ -59,23 +59,25 @@ def rod_modes(rod: Rod, n_modes: int | None = None) -> RodModes:
     return RodModes(eigenvalues=w2, shapes=phi)
 
 
-def _element_quotient(coefficients: tuple[NDArray[np.float64], NDArray[np.float64]],
+def _element_quotient(coefficients: tuple[NDArray[np.float64], ...],
                       phi: NDArray[np.float64]) -> tuple[float, float]:
     """(φᵀKφ, φᵀMφ) summed element by element, the clamp's zero appended (no cancellation).
 
-    ``coefficients``: :meth:`Rod.element_coefficients` (m_e, k_e).
+    ``coefficients``: (m_e, k_e, g_e) of :meth:`Rod.element_coefficients` and
+    :meth:`Rod.lateral_coefficients`.
     """
-    me, ke = coefficients
+    me, ke, ge = coefficients
     u = np.concatenate([phi, [0.0]])
     a, b = u[:-1], u[1:]
-    return float(ke @ (b - a) ** 2), float(me @ (2.0 * (a * a + a * b + b * b)))
+    return float(ke @ (b - a) ** 2), float(me @ (2.0 * (a * a + a * b + b * b))
+                                           + ge @ (b - a) ** 2)
 
 
 def _rayleigh_iteration(rod: Rod, bands: tuple[NDArray[np.float64], ...], sigma: float,
                         phi: NDArray[np.float64]) -> tuple[float, NDArray[np.float64]]:
     """Rayleigh-quotient iteration from (σ, φ): solve (K − σM) y = Mφ, σ ← yᵀKy / yᵀMy."""
     m_main, m_off, k_main, k_off = bands
-    coefficients = rod.element_coefficients()
+    coefficients = (*rod.element_coefficients(), rod.lateral_coefficients())
     ab = np.zeros((3, len(m_main)))  # (K − σM) in solve_banded's layout
     for _ in range(_MAX_RQI):
         off = k_off - sigma * m_off

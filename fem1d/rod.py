@@ -16,8 +16,13 @@ On constant sections both equal A; in the default tip they differ by 0.9, 2.1 an
 
 .. math::
 
-    M^{(e)} = \frac{\rho \bar A_e l_e}{6}\begin{bmatrix}2&1\\1&2\end{bmatrix},\qquad
-    K^{(e)} = \frac{E \tilde A_e}{l_e}\begin{bmatrix}1&-1\\-1&1\end{bmatrix}
+    M^{(e)} = \frac{\rho \bar A_e l_e}{6}\begin{bmatrix}2&1\\1&2\end{bmatrix}
+              + g_e\begin{bmatrix}1&-1\\-1&1\end{bmatrix},\qquad
+    K^{(e)} = k_e\begin{bmatrix}1&-1\\-1&1\end{bmatrix},\qquad
+    k_e = \Bigl(\frac{l_e}{E \tilde A_e} + \Delta c_e\Bigr)^{-1}
+
+with the optional lateral-inertia coefficients g_e [kg] and series compliances Δc_e [m/N]
+(both zero for the paper's rod; :mod:`chisel.fem1d.informed` sets them).
 """
 
 from __future__ import annotations
@@ -49,6 +54,10 @@ class Rod:
     gauge_node: int  #: index of the node at the gauge (paper: node 11, index 10)
     element_sections: tuple[str, ...]  #: section name of each element
     clamped: bool = True  #: bottom node fixed
+    #: g_e of the lateral-inertia mass term g_e [[1, −1], [−1, 1]] [kg], (n_elements,); None: 0
+    lateral_mass: NDArray[np.float64] | None = None
+    #: Δc_e, compliance in series with each element [m/N], (n_elements,); None: 0
+    series_compliance: NDArray[np.float64] | None = None
 
     @property
     def lengths(self) -> NDArray[np.float64]:
@@ -66,23 +75,33 @@ class Rod:
         return len(self.x) - int(self.clamped)
 
     def element_coefficients(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """(ρ Ā_e l_e / 6 [kg], E Ã_e / l_e [N/m]) of each element, (n_elements,) each."""
+        """(m_e = ρ Ā_e l_e / 6 [kg], k_e [N/m]) of each element, (n_elements,) each."""
         lengths = self.lengths
-        return (self.density * self.mass_area * lengths / 6.0,
-                self.youngs_modulus * self.stiffness_area / lengths)
+        flexibility = lengths / (self.youngs_modulus * self.stiffness_area)
+        if self.series_compliance is not None:
+            flexibility = flexibility + self.series_compliance
+        return self.density * self.mass_area * lengths / 6.0, 1.0 / flexibility
+
+    def lateral_coefficients(self) -> NDArray[np.float64]:
+        """g_e of each element [kg], (n_elements,) (zeros without lateral inertia)."""
+        if self.lateral_mass is None:
+            return np.zeros(len(self.mass_area))
+        return self.lateral_mass
 
     def bands(self) -> tuple[NDArray[np.float64], ...]:
         """Diagonals of M and K on the free DOFs: (M main, M off, K main, K off).
 
         Main diagonals (n_dofs,), off-diagonals (n_dofs − 1,) [kg], [N/m]; node i collects
-        2m_{i−1} + 2m_i and k_{i−1} + k_i of its elements, the pair (i, i+1) m_i and −k_i.
+        2m_{i−1} + g_{i−1} + 2m_i + g_i and k_{i−1} + k_i of its elements, the pair (i, i+1)
+        m_i − g_i and −k_i.
         """
         me, ke = self.element_coefficients()
+        ge = self.lateral_coefficients()
         zero = np.zeros(1)
-        m_main = np.concatenate([zero, 2.0 * me]) + np.concatenate([2.0 * me, zero])
+        m_main = np.concatenate([zero, 2.0 * me + ge]) + np.concatenate([2.0 * me + ge, zero])
         k_main = np.concatenate([zero, ke]) + np.concatenate([ke, zero])
         n = self.n_dofs
-        return m_main[:n], me[: n - 1], k_main[:n], -ke[: n - 1]
+        return m_main[:n], (me - ge)[: n - 1], k_main[:n], -ke[: n - 1]
 
     def matrices(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Global (M, K) on the free DOFs [kg], [N/m], dense (n_dofs, n_dofs)."""
