@@ -8,8 +8,8 @@ purpose. ``python benchmarks/chisel_family.py DIR`` writes ``<name>.step`` for e
 =================== ======= ===================================================================
 name                L [mm]  features
 =================== ======= ===================================================================
-long_hex_flat       330     sharp hexagon AF 13, Ø10 shank with two open flat-bottomed drive
-                            slots, sharp shoulder, flat blade (ruled) to a 16 × 3 edge
+long_hex_flat       330     sharp hexagon AF 13, a hexagonal shank AF 9 turned 30° (a hex
+                            shank), sharp shoulder, flat blade (ruled) to a 16 × 4 edge
 short_round_point   160     round Ø16 bar, Ø10 shank with two closed ball-ended grooves, sharp
                             step, conical point to a Ø5 end
 octagon_collar      240     octagon AF 15, a round Ø20 × 6 collar, Ø12 plain shank, flat blade
@@ -78,15 +78,12 @@ def _capsule(x: float, y: float, radius: float, z0: float, z1: float) -> cq.Soli
 
 
 def long_hex_flat() -> cq.Workplane:
-    """330 mm: blade 40, hexagon bar 230, Ø10 shank 60 with two open flat slots."""
-    blade = cq.Solid.makeLoft([_six_point_rect(16.0, 3.0, 0.0), _hexagon_corners_on_x(13.0, 40.0)],
+    """330 mm: blade 40, hexagon bar 230 (corners on ±x), hexagonal shank AF 9 60 (on ±y)."""
+    blade = cq.Solid.makeLoft([_six_point_rect(16.0, 4.0, 0.0), _hexagon_corners_on_x(13.0, 40.0)],
                               True)
     bar = _prism(_hexagon_corners_on_x(13.0, 40.0), 230.0)
-    solid = blade.fuse(bar, _cylinder(10.0, 270.0, 330.0)).clean()
-    for sx in (1.0, -1.0):  # flat-bottomed slots 1.5 deep, 3.5 wide, top 40 mm, open at the top
-        slot = cq.Solid.makeBox(2.0, 3.5, 41.0, cq.Vector(3.5 if sx > 0 else -5.5, -1.75, 290.0))
-        solid = solid.cut(slot)
-    return cq.Workplane().add(solid.clean())
+    shank = _prism(_polygon(6, 9.0, 270.0), 60.0)
+    return cq.Workplane().add(blade.fuse(bar, shank).clean())
 
 
 def short_round_point() -> cq.Workplane:

@@ -12,10 +12,12 @@ strain energy density e and the rod's e₁ = N²/(2EA(z)²) at every quadrature 
     C = \Delta c(z_{hi}) = \frac{2U}{N^2} - \int_{z_{lo}}^{z_{hi}}\frac{dz}{EA},
 
 the region's extra flexibility, cumulative in z (:class:`chisel.fem1d.informed.SeriesCompliance`
-takes it as numbers), summed on the mesh's own quadrature so the 3D and 1D energies see the
-same domain. Far from a feature e = e₁ (uniform stress) and Δc stays flat. Everything is
-solved with E = 1 and N/A = 1 and stored as E·Δc [1/m]: the compliance of a linear solid is
-∝ 1/E. Only the dimensionless ν enters.
+takes it as numbers). Far from a feature e = e₁ (uniform stress) and Δc stays flat. The
+binned sum needs a mesh that does not cross the plane of a jump of A(z), where e₁ is
+discontinuous: the meridian mesh has a line there; a 3D slab's tets do cross it, so its C is
+taken from the work of the load (2U = uᵀf) and the binned sum's shortfall put back at the
+jumps. Everything is solved with E = 1 and N/A = 1 and stored as E·Δc [1/m]: the compliance
+of a linear solid is ∝ 1/E; only the dimensionless ν enters.
 
 * :func:`axisymmetric_compliance`: a round region (:class:`chisel.geometry.meridian.Meridian`),
   vector P``degree`` triangles in (r, z), strains (∂_r u_r, ∂_z u_z, u_r/r, ∂_z u_r + ∂_r u_z),
@@ -48,7 +50,7 @@ BIN_M = 1e-4  #: spacing of the z grid Δc is tabulated on [m]
 class AxisymmetricResolution:
     """Mesh of an axisymmetric solve, relative to the region's smallest radius r_min."""
 
-    degree: int = 4  #: polynomial degree of the triangles
+    degree: int = 3  #: polynomial degree of the triangles (P3: E·C within 1e-5 of P4)
     h_rel: float = 0.5  #: size away from the singular points, × r_min [-]
     corner_rel: float = 2e-4  #: size at a singular point, × r_min [-]
     slope: float = 0.25  #: growth of the size with the distance to it [-]
@@ -154,7 +156,7 @@ def axisymmetric_compliance(meridian: Meridian, *, poisson_ratio: float,
     u[interior] = spsolve(Ki.tocsc(), fi)
     force = math.pi * meridian.r[-1] ** 2  # N = σA with σ = 1
     field = basis.interpolate(u)
-    x = basis.global_coordinates().value
+    x = np.asarray(basis.global_coordinates())
     eps = strains(field, x[0])
     energy = 0.5 * density(eps, eps) * 2 * math.pi * x[0] * basis.dx
     rod = 0.5 * (force / (math.pi * meridian.radius(x[1]) ** 2)) ** 2 \
@@ -219,11 +221,31 @@ def solid_compliance(mesh: TetMesh, *, poisson_ratio: float, clamped: bool,
     trace = strain[0][0] + strain[1][1] + strain[2][2]
     density = 0.5 * lam * trace**2 + mu * sum(strain[a][b] ** 2 for a in range(3)
                                               for b in range(3))
-    z = scalar.global_coordinates().value[2]
+    z = np.asarray(scalar.global_coordinates())[2]
     rod = 0.5 * (force / profile.area(z)) ** 2
     length = float(m.p[2].max())
     edges = bin_edges(length, profile.z)
     excess = cumulative_excess(z, 2.0 * (density - rod) * scalar.dx / force**2, edges)
-    flex = profile.element_integrals(np.array([0.0, length]))[1]
-    return RegionCompliance(z=edges, flexibility=excess, rod_flexibility=float(flex[0]),
-                            dofs=len(free), seconds=time.perf_counter() - start)
+    flex = float(profile.element_integrals(np.array([0.0, length]))[1][0])
+    total = float(f[free] @ u[free]) / force**2 - flex
+    return RegionCompliance(z=edges, flexibility=excess + _at_jumps(total - excess[-1], profile,
+                                                                    edges),
+                            rod_flexibility=flex, dofs=len(free),
+                            seconds=time.perf_counter() - start)
+
+
+def _at_jumps(mismatch: float, profile: AreaProfile, edges: NDArray[np.float64]
+              ) -> NDArray[np.float64]:
+    """The binned excess's shortfall against the work of the load, put back as steps at the
+    jumps of A(z) (weights |1/A₊ − 1/A₋|), or linearly in z if there is none (0 at z = 0).
+
+    A tet crossing a jump's plane has quadrature points on both sides of a discontinuous
+    e₁, an O(h) error of the binned sum alone; the work uᵀf has no such error.
+    """
+    below, above = profile.area_hi[:-1], profile.area_lo[1:]
+    jump = np.abs(1.0 / above - 1.0 / below)
+    where = profile.z[1:-1][jump > 0.0]
+    if not len(where):
+        return mismatch * edges / edges[-1]
+    weights = jump[jump > 0.0] / jump.sum()
+    return mismatch * np.sum(weights[:, None] * (edges[None, :] > where[:, None]), axis=0)

@@ -139,9 +139,10 @@ def meridian_of(profile: AreaProfile, z_lo: float, z_hi: float, *, clamped: bool
 def is_round(profile: AreaProfile, polar_moment: AreaProfile, z_lo: float, z_hi: float) -> bool:
     """Whether every sampled section in [z_lo, z_hi] is a disk: J = A²/(2π), the least polar
     moment of any section of area A, to :data:`DISK_REL` (at the samples and just below
-    each, so both sides of a jump are seen)."""
+    each, so both sides of a jump are seen, and at the ends and the middle)."""
+    inset = 1e-9 * (z_hi - z_lo)
     z = np.union1d(profile.z, polar_moment.z)
-    z = np.concatenate([z, z - 1e-9])
+    z = np.concatenate([z, z - inset, [z_lo + inset, 0.5 * (z_lo + z_hi), z_hi - inset]])
     z = z[(z > z_lo) & (z < z_hi)]
     ratio = 2.0 * math.pi * polar_moment.area(z) / profile.area(z) ** 2
     return bool(np.all(np.abs(ratio - 1.0) <= DISK_REL))

@@ -51,3 +51,74 @@ def clamped_cylinder_hz(*, radius: float, length: float, youngs_modulus: float,
     free = np.setdiff1d(np.arange(basis.N), fixed)
     w2 = eigsh(K[free][:, free], k=n_modes, M=M[free][:, free], sigma=0, which="LM")[0]
     return np.sqrt(np.sort(w2)) / (2 * np.pi)
+
+
+def _two_sided(n: int, a: float, b: float, c: float, power: float) -> np.ndarray:
+    """Points on [a, c] graded toward the interior point b from both sides (n cells each)."""
+    left = b - (b - a) * np.linspace(1.0, 0.0, n + 1) ** power
+    right = b + (c - b) * np.linspace(0.0, 1.0, n + 1) ** power
+    return np.concatenate([left, right[1:]])
+
+
+def step_compliance(*, radii: tuple[float, float], lengths: tuple[float, float],
+                    poisson_ratio: float, clamped: bool, cells: int = 16,
+                    power: float = 3.0) -> float:
+    """E·C [1/m] of a stepped cylinder (radius radii[0] over z in [0, lengths[0]], then
+    radii[1] up to lengths[0] + lengths[1]; radii[1] <= radii[0]) under a uniform end traction
+    at the top, its bottom sliding (u_z = 0) or ``clamped``: C = uᵀf/N² − Σ l/(EA), from the
+    work of the load (not the energy density), with E = 1.
+
+    A tensor mesh of triangles graded (x = t^power) toward the step's corner and, if clamped,
+    the clamp rim, from both sides; the cells outside the step are removed; P4.
+    """
+    from scipy.sparse.linalg import spsolve
+    from skfem import (
+        Basis,
+        BilinearForm,
+        ElementTriP4,
+        ElementVector,
+        FacetBasis,
+        LinearForm,
+        MeshTri,
+        asm,
+        condense,
+    )
+
+    (r0, r1), (l0, l1) = radii, lengths
+    r = _two_sided(cells, 0.0, r1, r0, power) if r1 < r0 else _graded(cells, r0, power, False)
+    r = np.unique(r)
+    z = _two_sided(cells, 0.0, l0, l0 + l1, power)
+    if clamped:
+        z = np.unique(np.concatenate([_graded(cells, 0.5 * l0, power, True),
+                                      z[z > 0.5 * l0]]))
+    m = MeshTri.init_tensor(r, z)
+    centre = m.p[:, m.t].mean(axis=1)
+    m = m.remove_elements(np.nonzero((centre[0] > r1) & (centre[1] > l0))[0])
+    top, nu = l0 + l1, poisson_ratio
+    lam, mu = nu / ((1 + nu) * (1 - 2 * nu)), 1.0 / (2 * (1 + nu))
+
+    def strains(u, x):
+        return (u.grad[0][0], u.grad[1][1], u[0] / x, u.grad[0][1] + u.grad[1][0])
+
+    @BilinearForm
+    def stiffness(u, v, w):
+        a, b = strains(u, w.x[0]), strains(v, w.x[0])
+        return (lam * (a[0] + a[1] + a[2]) * (b[0] + b[1] + b[2])
+                + 2 * mu * (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) + mu * a[3] * b[3]) * w.x[0]
+
+    @LinearForm
+    def traction(v, w):
+        return v[1] * w.x[0]
+
+    basis = Basis(m, ElementVector(ElementTriP4()), intorder=8)
+    K = asm(stiffness, basis)
+    f = asm(traction, FacetBasis(m, basis.elem, facets=m.facets_satisfying(
+        lambda x: np.isclose(x[1], top), boundaries_only=True), intorder=8))
+    bottom = basis.get_dofs(lambda x: np.isclose(x[1], 0.0))
+    fixed = np.concatenate([bottom.all() if clamped else bottom.all("u^2"),
+                            basis.get_dofs(lambda x: np.isclose(x[0], 0.0)).all("u^1")])
+    u = np.zeros(basis.N)
+    Ki, fi, _, free = condense(K, f, D=np.unique(fixed))
+    u[free] = spsolve(Ki.tocsc(), fi)
+    force = 0.5 * r1**2  # ∫ r dr of the unit traction (the 2π cancels with the form's)
+    return float(u @ f / force**2 / (2 * np.pi) - l0 / (np.pi * r0**2) - l1 / (np.pi * r1**2))

@@ -293,3 +293,53 @@ CALCULIX_CURVED_SIZED_REL = 5e-4
 #: so the frame drops out) [mm]: 1e-12 measured (STEP write/read and read_cad's rotation);
 #: 1e-9 is round-off, far below the 0.5 mm sample spacing a misplaced edge would show.
 STEP_SINGULAR_POINT_MM = 1e-9
+
+# --- the informed rod (fem1d/informed.py, fem3d/junction.py) ---
+
+#: (1 − c/c₀) of the exact Pochhammer–Chree branch over its first-order term ν²π²(a/Λ)² at
+#: ka = 0.05: the next term is O((ka)²) smaller (measured 1 + 4.0e-4; 1 + 1.6e-3 at ka = 0.1).
+PC_FIRST_ORDER_REL = 1e-3
+
+#: Slope of log|c_Love − c_PC| against log(ka) over ka = 0.2, 0.1, 0.05: Love is exact to
+#: first order, so 4; the fit is over three points of a smooth curve (measured 4.00).
+LOVE_PC_SLOPE_ABS = 0.1
+
+#: Informed over plain rod, both 400 linear elements, against (1 + ν²k²J/A)^(−1/2): the
+#: discretisation moves the mode's wavenumber by O((kh)²) in both rods (measured 1.1e-7).
+LOVE_FE_REL = 1e-6
+
+#: K⁻¹ of a 200-element rod at its free end against the sum of the element flexibilities:
+#: round-off of a dense solve of condition 1.1e5 (measured 3e-13).
+STATIC_COMPLIANCE_REL = 1e-10
+
+#: A step's compliance spread by its static energy, or lumped in the two elements at the
+#: jump: frequencies of a 2 m rod (kd ≤ 0.08; measured 3.1e-5 on mode 4; 1.2e-4 on 1 m,
+#: 2.5e-3 on 0.2 m).
+SPREAD_LUMPED_REL = 1e-4
+
+#: Their largest difference on a 1 m over a 2 m rod: 4 for a difference ∝ k² (measured 3.93).
+LONG_WAVE_RATIO_ABS = 0.3
+
+#: Extra flexibility accumulated below MARGIN_DIAMETERS diameters from a step, over the
+#: step's total: the slowest end-mode of a cylinder decays as exp(−5.4 z/d), 3e-4 at 1.5 d
+#: (measured 2.2e-4).
+MARGIN_DECAY_REL = 5e-4
+
+#: Axisymmetric compliances (a step, a clamped cylinder): the production solve against the
+#: independent tensor-mesh P4 work at 16 cells, and the latter at 12 against 16 cells
+#: (measured 4e-5 and 8e-5 for the step, 2e-7 and 3e-6 for the clamp).
+COMPLIANCE_REFERENCE_REL = 2e-4
+
+#: The production axisymmetric solve against itself twice finer, and a clamped cylinder 1.5
+#: and 3 diameters long: the end-mode decays by 3e-4 over 1.5 diameters (measured 6e-6, 7e-8).
+COMPLIANCE_MESH_REL = 1e-4
+
+#: A sliding prism under end traction is in uniform stress, which P2 holds exactly: its extra
+#: flexibility is round-off of the solve (measured 5e-16 of ∫dz/EA). (A curved cylinder's is
+#: its mesh's area error, 6e-5 at h = 3 mm on r = 4 mm.)
+UNIFORM_STRESS_REL = 1e-8
+
+#: The 3D slab solve of a step on coarse test meshes (h = 1.5 mm = 0.6 r, grading over
+#: R = 4 mm) against the axisymmetric value: P2's energy below the exact one (measured −4.2 %;
+#: −9.5 % at h = 2 mm).
+SOLID_COARSE_REL = 0.06
