@@ -16,19 +16,20 @@ Two corrections, both from the solid's own geometry and elasticity, none fitted 
   the Pochhammer–Chree branch, c/c₀ = 1 − ν²π²(r/Λ)² + O((r/Λ)⁴) (Love 1927, §278).
 * **series compliance** Δc(z) (:class:`SeriesCompliance`): the extra flexibility of the solid
   against the rod under a static axial force N, cumulative from the bottom of a region
-  (a junction, a taper, the clamp): Δc(z) = (2U(z) − N²∫dz/(EA)) / N², U(z) the 3D strain
-  energy below z (:mod:`chisel.fem3d.junction`). Each element gets the increment of Δc over
-  its length in series with its own flexibility,
+  (a junction, a taper, the clamp): Δc(z) = (ū(z) − u₁(z))/N, ū the solid's section-mean
+  axial displacement, u₁ = N∫dz/(EA) the rod's (:mod:`chisel.fem3d.junction`). Each element
+  gets the increment of Δc over its length in series with its own flexibility,
 
   .. math::
 
       k_e = \Bigl(\frac{l_e}{E\tilde A_e} + \Delta c(z_{e,\text{top}})
             - \Delta c(z_{e,\text{bottom}})\Bigr)^{-1},
 
-  which keeps M and K tridiagonal and needs no extra DOF, and reproduces the region's static
-  energy element by element: the rod's static end displacement under N is the 3D one, and
-  a negative increment (a clamp that stops the Poisson contraction) is accepted as long as
-  the element's total flexibility stays positive.
+  which keeps M and K tridiagonal and needs no extra DOF, and gives the rod the solid's static
+  mean displacement at every node, which (Betti) is what the solid's response to axial loads
+  spread over its sections, such as the rod's inertia, depends on. A negative increment (a
+  clamp that stops the Poisson contraction) is accepted as long as the element's total
+  flexibility stays positive.
 
 With ν = 0 and no compliances the informed rod is the sliced rod.
 """

@@ -3,21 +3,27 @@ r"""Static compliance of one region of the solid against the rod: an axisymmetri
 A region [z_lo, z_hi] (a section step, a groove, a taper, the clamped end) is solved alone
 under a static axial force N: its top face (a section of a prismatic part, or the free end)
 carries the uniform traction N/A, its bottom face either slides on z = z_lo (u_z = 0, free to
-contract: the 1D rod's support, exact for a prismatic part) or is clamped (u = 0). With the
-strain energy density e and the rod's e₁ = N²/(2EA(z)²) at every quadrature point,
+contract: the 1D rod's support, exact for a prismatic part) or is clamped (u = 0). With ū(z)
+the section-mean axial displacement and u₁(z) = N∫dz/(EA) the rod's,
 
 .. math::
 
-    \Delta c(z) = \frac{2}{N^2}\sum_{q:\,z_q < z} (e_q - e_{1,q})\,dV_q ,\qquad
-    C = \Delta c(z_{hi}) = \frac{2U}{N^2} - \int_{z_{lo}}^{z_{hi}}\frac{dz}{EA},
+    \Delta c(z) = \frac{\bar u(z) - u_1(z)}{N},\qquad
+    C = \Delta c(z_{hi}) = \frac{2U}{N^2} - \int_{z_{lo}}^{z_{hi}}\frac{dz}{EA}
 
-the region's extra flexibility, cumulative in z (:class:`chisel.fem1d.informed.SeriesCompliance`
-takes it as numbers). Far from a feature e = e₁ (uniform stress) and Δc stays flat. The
-binned sum needs a mesh that does not cross the plane of a jump of A(z), where e₁ is
-discontinuous: the meridian mesh has a line there; a 3D slab's tets do cross it, so its C is
-taken from the work of the load (2U = uᵀf) and the binned sum's shortfall put back at the
-jumps. Everything is solved with E = 1 and N/A = 1 and stored as E·Δc [1/m]: the compliance
-of a linear solid is ∝ 1/E; only the dimensionless ν enters.
+(the top's mean displacement is the work of the uniform traction, 2U/N), the region's extra
+flexibility, cumulative in z (:class:`chisel.fem1d.informed.SeriesCompliance` takes it as
+numbers). ū is the right 1D displacement: by Betti's theorem the region's end displacement
+under axial loads spread over its sections (the rod's inertia, ρω²ū A dz) is their work on
+the static ū, so a rod whose static displacement is ū(z) responds as the solid to any such
+load, to first order in its variation; and the kinetic energy of the axial motion is
+½∫ρAū̇². ū jumps at a jump of A (the part of the larger section outside the smaller one lags);
+the rod splits such a jump between the elements on either side. Far from a feature ū = u₁ and
+Δc stays flat. ū − u₁ is the least-squares fit, over the quadrature points weighted by their
+volumes, of a function of z linear between nodes and jumping at the jumps of A
+(:func:`fitted_excess`): u₁ is subtracted point by point, so only the variation of u_z over
+the section is averaged. Everything is solved with E = 1 and N/A = 1 and stored as E·Δc
+[1/m]: the compliance of a linear solid is ∝ 1/E; only the dimensionless ν enters.
 
 * :func:`axisymmetric_compliance`: a round region (:class:`chisel.geometry.meridian.Meridian`),
   vector P``degree`` triangles in (r, z), strains (∂_r u_r, ∂_z u_z, u_r/r, ∂_z u_r + ∂_r u_z),
@@ -30,6 +36,7 @@ of a linear solid is ∝ 1/E; only the dimensionless ν enters.
 
 from __future__ import annotations
 
+import itertools
 import math
 import time
 from dataclasses import dataclass
@@ -43,7 +50,12 @@ if TYPE_CHECKING:
     from chisel.geometry.sections import AreaProfile
     from chisel.geometry.tetmesh import TetMesh
 
-BIN_M = 1e-4  #: spacing of the z grid Δc is tabulated on [m]
+#: A jump's two fit nodes sit this far either side of it [m]: a rod node at the jump takes the
+#: mean of both sides, so the jump is split between the elements above and below it.
+JUMP_OFFSET_M = 1e-7
+#: A change of A(z) across a node of the slab's profile above this (relative) is a jump (the
+#: two sides of a node inside a taper differ by its slope × 1e-9 of the region's length).
+JUMP_REL = 1e-6
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -52,6 +64,7 @@ class AxisymmetricResolution:
 
     degree: int = 3  #: polynomial degree of the triangles (P3: E·C within 1e-5 of P4)
     h_rel: float = 0.5  #: size away from the singular points, × r_min [-]
+    fit_rel: float = 0.1  #: node spacing of the fit of ū − u₁, × r_min [-]
     corner_rel: float = 2e-4  #: size at a singular point, × r_min [-]
     slope: float = 0.25  #: growth of the size with the distance to it [-]
 
@@ -59,7 +72,7 @@ class AxisymmetricResolution:
         """Every size divided by ``factor`` (the slope too: more layers toward a corner)."""
         return AxisymmetricResolution(degree=self.degree, h_rel=self.h_rel / factor,
                                       corner_rel=self.corner_rel / factor,
-                                      slope=self.slope / factor)
+                                      slope=self.slope / factor, fit_rel=self.fit_rel)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -78,20 +91,54 @@ class RegionCompliance:
         return float(self.flexibility[-1])
 
 
-def bin_edges(length: float, breaks: NDArray[np.float64]) -> NDArray[np.float64]:
-    """The z grid of Δc on [0, ``length``] [m]: every :data:`BIN_M` and at ``breaks``."""
-    n = max(1, math.ceil(length / BIN_M - 1e-9))
-    inner = breaks[(breaks > 0.0) & (breaks < length)]
-    return np.union1d(np.linspace(0.0, length, n + 1), inner)
+def fit_nodes(length: float, jumps: NDArray[np.float64], spacing: float
+              ) -> list[NDArray[np.float64]]:
+    """The nodes of the piecewise-linear fit of ū − u₁: on each piece between the region's
+    ends and its jumps, equally spaced at most ``spacing`` apart [m]."""
+    ends = np.concatenate([[0.0], np.sort(jumps[(jumps > 0.0) & (jumps < length)]), [length]])
+    return [np.linspace(a, b, max(1, math.ceil((b - a) / spacing - 1e-9)) + 1)
+            for a, b in itertools.pairwise(ends)]
 
 
-def cumulative_excess(z_q: NDArray[np.float64], excess_q: NDArray[np.float64],
-                      edges: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Σ_{z_q < edge} excess_q at each of ``edges`` (the excess of every quadrature point
-    assigned to the bin holding it), (n_edges,)."""
-    k = np.clip(np.searchsorted(edges, z_q.ravel(), side="right") - 1, 0, len(edges) - 2)
-    bins = np.bincount(k, weights=excess_q.ravel(), minlength=len(edges) - 1)
-    return np.concatenate([[0.0], np.cumsum(bins)])
+def fitted_excess(z_q: NDArray[np.float64], excess_q: NDArray[np.float64],
+                  weights_q: NDArray[np.float64], pieces: list[NDArray[np.float64]]
+                  ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The volume-weighted least-squares fit of ``excess_q`` at the quadrature points by a
+    function of z, linear between the nodes of each piece and free to jump between pieces:
+    (nodes, values), a jump's two nodes :data:`JUMP_OFFSET_M` either side of it.
+
+    It is the L2 projection of ū − u₁ on that space (∫ over the solid, weights ``weights_q``):
+    the section means, without binning points of tets cut by a bin's planes.
+    """
+    z, w, v = z_q.ravel(), excess_q.ravel(), weights_q.ravel()
+    nodes, values = [], []
+    for k, grid in enumerate(pieces):
+        inside = (z >= grid[0]) & ((z < grid[-1]) | (k == len(pieces) - 1))
+        n = len(grid)
+        t = np.clip(np.searchsorted(grid, z[inside], side="right") - 1, 0, n - 2)
+        s = (z[inside] - grid[t]) / (grid[t + 1] - grid[t])
+        a, b, vi, wi = 1.0 - s, s, v[inside], w[inside]
+        # normal equations of the hat functions (tridiagonal; some rules' weights are < 0)
+        normal = np.diag(np.bincount(t, vi * a * a, n) + np.bincount(t + 1, vi * b * b, n))
+        off = np.bincount(t, vi * a * b, n - 1)
+        normal += np.diag(off, 1) + np.diag(off, -1)
+        rhs = np.bincount(t, vi * a * wi, n) + np.bincount(t + 1, vi * b * wi, n)
+        values.append(np.linalg.solve(normal, rhs))
+        shift = np.zeros(len(grid))
+        shift[0] = JUMP_OFFSET_M if k else 0.0
+        shift[-1] = -JUMP_OFFSET_M if k < len(pieces) - 1 else 0.0
+        nodes.append(grid + shift)
+    return np.concatenate(nodes), np.concatenate(values)
+
+
+def _compliance(nodes: NDArray[np.float64], means: NDArray[np.float64], *, force: float,
+                work: float, flexibility: float, dofs: int, start: float) -> RegionCompliance:
+    """The region's E·Δc from the fit of ū − u₁ at its nodes, its ends set to their exact
+    values: 0 at the bottom (u_z = 0 there), C at the top (its mean u_z is the work / N)."""
+    values = means / force
+    values[0], values[-1] = 0.0, work / force**2 - flexibility
+    return RegionCompliance(z=nodes, flexibility=values, rod_flexibility=flexibility, dofs=dofs,
+                            seconds=time.perf_counter() - start)
 
 
 def axisymmetric_compliance(meridian: Meridian, *, poisson_ratio: float,
@@ -155,17 +202,14 @@ def axisymmetric_compliance(meridian: Meridian, *, poisson_ratio: float,
     Ki, fi, _, interior = condense(K, f, D=np.unique(np.concatenate(fixed)))
     u[interior] = spsolve(Ki.tocsc(), fi)
     force = math.pi * meridian.r[-1] ** 2  # N = σA with σ = 1
-    field = basis.interpolate(u)
     x = np.asarray(basis.global_coordinates())
-    eps = strains(field, x[0])
-    energy = 0.5 * density(eps, eps) * 2 * math.pi * x[0] * basis.dx
-    rod = 0.5 * (force / (math.pi * meridian.radius(x[1]) ** 2)) ** 2 \
-        * 2 * math.pi * x[0] * basis.dx
-    edges = bin_edges(z_hi - z_lo, meridian.z - z_lo)
-    excess = cumulative_excess(x[1] - z_lo, 2.0 * (energy - rod) / force**2, edges)
-    return RegionCompliance(z=edges, flexibility=excess,
-                            rod_flexibility=float(meridian.flexibility(np.array([z_hi]))[0]),
-                            dofs=len(interior), seconds=time.perf_counter() - start)
+    u_z = np.asarray(basis.interpolate(u))[1]
+    rod = force * meridian.flexibility(x[1].ravel()).reshape(x[1].shape)
+    pieces = fit_nodes(z_hi - z_lo, meridian.jumps() - z_lo, resolution.fit_rel * r_min)
+    nodes, means = fitted_excess(x[1] - z_lo, u_z - rod, 2 * math.pi * x[0] * basis.dx, pieces)
+    return _compliance(nodes, means, force=force, work=float(f @ u),
+                       flexibility=float(meridian.flexibility(np.array([z_hi]))[0]),
+                       dofs=len(interior), start=start)
 
 
 def _rigid_in_plane(basis: Any, bottom_vertices: NDArray[np.int64], x: NDArray) -> NDArray:
@@ -178,11 +222,13 @@ def _rigid_in_plane(basis: Any, bottom_vertices: NDArray[np.int64], x: NDArray) 
 
 
 def solid_compliance(mesh: TetMesh, *, poisson_ratio: float, clamped: bool,
-                     profile: AreaProfile) -> RegionCompliance:
+                     profile: AreaProfile, fit_spacing: float) -> RegionCompliance:
     """E·Δc(z) of a slab meshed with tags ``clamp`` (its bottom, z = 0) and ``impact`` (its
-    top), curved P2; ``profile`` is the slab's A(z) [m, m^2] from z = 0 (module docstring)."""
+    top), curved P2; ``profile`` is the slab's A(z) [m, m^2] from z = 0, ``fit_spacing`` the
+    node spacing of the fit of ū − u₁ [m] (at least the mesh size: each node's support must
+    hold whole tets across the section) (module docstring)."""
     from chisel.fem3d.factor import PardisoFactor, single_threaded_blas
-    from chisel.fem3d.forms import Material, lame_parameters
+    from chisel.fem3d.forms import Material
     from chisel.fem3d.kernels import stiffness_matrix
     from chisel.fem3d.mesh import skfem_mesh
     from chisel.fem3d.modal import quadrature_degrees
@@ -215,37 +261,14 @@ def solid_compliance(mesh: TetMesh, *, poisson_ratio: float, clamped: bool,
         u = np.zeros(dofs.N)
         u[free] = factor.solve(f[free])
         factor.release()
-    lam, mu = lame_parameters(1.0, poisson_ratio)
-    grads = [scalar.interpolate(u[i]).grad for i in dofs.split_indices()]
-    strain = [[0.5 * (grads[a][b] + grads[b][a]) for b in range(3)] for a in range(3)]
-    trace = strain[0][0] + strain[1][1] + strain[2][2]
-    density = 0.5 * lam * trace**2 + mu * sum(strain[a][b] ** 2 for a in range(3)
-                                              for b in range(3))
     z = np.asarray(scalar.global_coordinates())[2]
-    rod = 0.5 * (force / profile.area(z)) ** 2
+    u_z = np.asarray(scalar.interpolate(u[dofs.split_indices()[2]]))
     length = float(m.p[2].max())
-    edges = bin_edges(length, profile.z)
-    excess = cumulative_excess(z, 2.0 * (density - rod) * scalar.dx / force**2, edges)
-    flex = float(profile.element_integrals(np.array([0.0, length]))[1][0])
-    total = float(f[free] @ u[free]) / force**2 - flex
-    return RegionCompliance(z=edges, flexibility=excess + _at_jumps(total - excess[-1], profile,
-                                                                    edges),
-                            rod_flexibility=flex, dofs=len(free),
-                            seconds=time.perf_counter() - start)
-
-
-def _at_jumps(mismatch: float, profile: AreaProfile, edges: NDArray[np.float64]
-              ) -> NDArray[np.float64]:
-    """The binned excess's shortfall against the work of the load, put back as steps at the
-    jumps of A(z) (weights |1/A₊ − 1/A₋|), or linearly in z if there is none (0 at z = 0).
-
-    A tet crossing a jump's plane has quadrature points on both sides of a discontinuous
-    e₁, an O(h) error of the binned sum alone; the work uᵀf has no such error.
-    """
     below, above = profile.area_hi[:-1], profile.area_lo[1:]
-    jump = np.abs(1.0 / above - 1.0 / below)
-    where = profile.z[1:-1][jump > 0.0]
-    if not len(where):
-        return mismatch * edges / edges[-1]
-    weights = jump[jump > 0.0] / jump.sum()
-    return mismatch * np.sum(weights[:, None] * (edges[None, :] > where[:, None]), axis=0)
+    jumps = profile.z[1:-1][np.abs(above - below) > JUMP_REL * np.maximum(above, below)]
+    edges = np.union1d(np.linspace(0.0, length, 2 + math.ceil(length / 1e-4)), profile.z)
+    cumulative = np.concatenate([[0.0], np.cumsum(profile.element_integrals(edges)[1])])
+    rod = force * np.interp(z, edges, cumulative)
+    nodes, means = fitted_excess(z, u_z - rod, scalar.dx, fit_nodes(length, jumps, fit_spacing))
+    return _compliance(nodes, means, force=force, work=float(f[free] @ u[free]),
+                       flexibility=float(cumulative[-1]), dofs=len(free), start=start)

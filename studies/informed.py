@@ -53,7 +53,7 @@ class InformedOptions:
         if region.round:
             a = self.axisymmetric
             return {"solver": "axisymmetric", "degree": a.degree, "h_rel": a.h_rel,
-                    "corner_rel": a.corner_rel, "slope": a.slope}
+                    "corner_rel": a.corner_rel, "slope": a.slope, "fit_rel": a.fit_rel}
         from chisel.geometry.graded_mesh import Grading, graded_options
 
         return {"solver": "solid", "mesh": graded_options(self.solid_h_mm, Grading(), 2)}
@@ -80,10 +80,11 @@ def _solve(shape: Any, sliced: SlicedProfile, region: Region, *, clamped: bool,
                                        poisson_ratio=poisson_ratio,
                                        resolution=options.axisymmetric)
     return solid_compliance(mesh(), poisson_ratio=poisson_ratio, clamped=clamped,
-                            profile=region_profile(sliced.profile, region))
+                            profile=region_profile(sliced.profile, region),
+                            fit_spacing=options.solid_h_mm * 1e-3)
 
 
-def _slab_mesher(shape: Any, region: Region, h_mm: float) -> Any:
+def slab_mesher(shape: Any, region: Region, h_mm: float) -> Any:
     """A function meshing the region's slab once (graded, curved P2), on first call."""
     from chisel.geometry import ChiselParams
     from chisel.geometry.graded_mesh import SolidSource, build_graded_mesh
@@ -121,7 +122,7 @@ def region_results(shape: Any, sliced: SlicedProfile, *, poisson_ratio: float,
     cache = cache or ComplianceCache(cache_dir)
     out = []
     for region in find_regions(sliced):
-        mesh = None if region.round else _slab_mesher(shape, region, options.solid_h_mm)
+        mesh = None if region.round else slab_mesher(shape, region, options.solid_h_mm)
         values, computed = {}, False
         for clamped in (False, True) if region.clamped else (False,):
             key = cache.key(fingerprint(sliced, region, clamped=clamped),

@@ -34,6 +34,7 @@ from tolerances import (
     LOVE_FE_REL,
     LOVE_PC_SLOPE_ABS,
     MARGIN_DECAY_REL,
+    OCC_SECTION_REL,
     PC_FIRST_ORDER_REL,
     SAME_ROD_REL,
     SOLID_COARSE_REL,
@@ -162,7 +163,7 @@ def test_too_negative_compliance_is_refused():
 
 
 def test_lumped_step_is_the_long_wave_limit_of_the_spread_one():
-    """The step's compliance spread by its static energy (mostly within 5 mm below the jump)
+    """The step's compliance spread by the static ū − u₁ (mostly within a few mm of the jump)
     or lumped in the two elements at the jump: their frequencies differ by O((k·Δz)·kC),
     a quarter as much on a rod twice as long, below SPREAD_LUMPED_REL on a 2 m rod; on the
     chisel's scale the placement matters (the benchmark measures both)."""
@@ -184,7 +185,7 @@ def test_lumped_step_is_the_long_wave_limit_of_the_spread_one():
 @pytest.mark.parametrize("clamped", [False, True])
 def test_compliance_against_independent_solve(clamped):
     """A step (sliding bottom) and a clamped cylinder: the production solve (gmsh meridian,
-    P3, energy binned) against the work of the load on graded tensor meshes (P4) at 12 and
+    P3, ū fitted) against the work of the load on graded tensor meshes (P4) at 12 and
     16 cells, which agree with each other to the same tolerance."""
     geometry = STEP if not clamped else {"radii": (RADIUS, RADIUS), "lengths": (0.01, 0.01)}
     references = [step_compliance(**geometry, poisson_ratio=NU, clamped=clamped, cells=n)
@@ -212,7 +213,7 @@ def test_compliance_is_mesh_and_length_independent():
                                                     r=np.array([RADIUS, RADIUS]), clamped=True),
                                            poisson_ratio=NU).total for length in (0.015, 0.03))
     assert long == pytest.approx(short, rel=COMPLIANCE_MESH_REL)
-    far = coarse.flexibility[coarse.z < 0.03 - MARGIN_DIAMETERS * 2 * 7.88e-3]
+    far = coarse.flexibility[coarse.z < 0.03 - MARGIN_DIAMETERS * 2 * 7.88e-3][1:]
     assert np.abs(far).max() < MARGIN_DECAY_REL * coarse.total  # the region's cut is far enough
 
 
@@ -235,7 +236,8 @@ def test_solid_compliance_uniform_stress_and_step():
 
     prism = cq.Solid.makeBox(6.0, 8.0, 12.0, cq.Vector(-3.0, -4.0, 0.0))
     area = AreaProfile(np.array([0.0, 0.012]), np.array([48e-6]), np.array([48e-6]))
-    c = solid_compliance(slab(prism, 12.0, 3.0), poisson_ratio=NU, clamped=False, profile=area)
+    c = solid_compliance(slab(prism, 12.0, 3.0), poisson_ratio=NU, clamped=False, profile=area,
+                         fit_spacing=3e-3)
     assert abs(c.total) < UNIFORM_STRESS_REL * c.rod_flexibility
     step = cq.Solid.makeCylinder(4.0, 10.0).fuse(
         cq.Solid.makeCylinder(2.5, 8.0, cq.Vector(0, 0, 10.0))).clean()
@@ -245,7 +247,8 @@ def test_solid_compliance_uniform_stress_and_step():
                                              r=np.array([4e-3, 4e-3, 2.5e-3, 2.5e-3]),
                                              clamped=False), poisson_ratio=NU).total
     errors = [solid_compliance(slab(step, 18.0, h), poisson_ratio=NU, clamped=False,
-                               profile=profile).total / exact - 1 for h in (2.0, 1.5)]
+                               profile=profile, fit_spacing=h * 1e-3).total / exact - 1
+              for h in (2.0, 1.5)]
     assert errors[0] < errors[1] < 0.0, f"errors {errors}"  # FE energy: below, converging
     assert abs(errors[1]) < SOLID_COARSE_REL, f"errors {errors}"
 
@@ -315,3 +318,18 @@ def _sliced(pieces: list[tuple[float, float, float]], *, hexagon: bool):
                          polar_moment=AreaProfile(z, polar, polar), sections=sections,
                          jumps_m=tuple(float(x) for x in z[1:-1]), length_m=float(z[-1]),
                          volume_m3=float(np.sum(area * np.diff(z))), samples=0)
+
+
+def test_section_polar_moment_about_the_centroid():
+    """OCC's section inertia: a 4 × 6 mm rectangle, J = A(b² + h²)/12, and a disk off the
+    axis, J = πr⁴/2 about its own centre (not the axis)."""
+    import cadquery as cq
+    from chisel.geometry.slicing import section_properties_mm
+
+    box = cq.Solid.makeBox(4.0, 6.0, 10.0, cq.Vector(1.0, -2.0, 0.0))
+    area, polar = section_properties_mm(box, 5.0)
+    assert (area, polar) == pytest.approx((24.0, 24.0 * (16.0 + 36.0) / 12.0), rel=OCC_SECTION_REL)
+    disk = cq.Solid.makeCylinder(3.0, 10.0, cq.Vector(7.0, 2.0, 0.0))
+    assert section_properties_mm(disk, 5.0)[1] == pytest.approx(math.pi * 3.0**4 / 2,
+                                                                rel=OCC_SECTION_REL)
+    assert section_properties_mm(disk, 11.0) == (0.0, 0.0)

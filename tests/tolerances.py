@@ -296,6 +296,10 @@ STEP_SINGULAR_POINT_MM = 1e-9
 
 # --- the informed rod (fem1d/informed.py, fem3d/junction.py) ---
 
+#: OCC's area and polar moment of a planar section (BRepGProp on the exact face): integration
+#: round-off (measured 0 on a rectangle, 3e-14 on a circle).
+OCC_SECTION_REL = 1e-9
+
 #: (1 − c/c₀) of the exact Pochhammer–Chree branch over its first-order term ν²π²(a/Λ)² at
 #: ka = 0.05: the next term is O((ka)²) smaller (measured 1 + 4.0e-4; 1 + 1.6e-3 at ka = 0.1).
 PC_FIRST_ORDER_REL = 1e-3
@@ -312,17 +316,17 @@ LOVE_FE_REL = 1e-6
 #: round-off of a dense solve of condition 1.1e5 (measured 3e-13).
 STATIC_COMPLIANCE_REL = 1e-10
 
-#: A step's compliance spread by its static energy, or lumped in the two elements at the
-#: jump: frequencies of a 2 m rod (kd ≤ 0.08; measured 3.1e-5 on mode 4; 1.2e-4 on 1 m,
-#: 2.5e-3 on 0.2 m).
+#: A step's compliance spread by the static ū − u₁, or lumped in the two elements at the
+#: jump: frequencies of a 2 m rod (kd ≤ 0.08; measured 6.5e-6 on mode 4; 2.6e-5 on 1 m,
+#: 5.4e-4 on 0.2 m).
 SPREAD_LUMPED_REL = 1e-4
 
-#: Their largest difference on a 1 m over a 2 m rod: 4 for a difference ∝ k² (measured 3.93).
+#: Their largest difference on a 1 m over a 2 m rod: 4 for a difference ∝ k² (measured 3.91).
 LONG_WAVE_RATIO_ABS = 0.3
 
 #: Extra flexibility accumulated below MARGIN_DIAMETERS diameters from a step, over the
 #: step's total: the slowest end-mode of a cylinder decays as exp(−5.4 z/d), 3e-4 at 1.5 d
-#: (measured 2.2e-4).
+#: (measured 1.1e-4).
 MARGIN_DECAY_REL = 5e-4
 
 #: Axisymmetric compliances (a step, a clamped cylinder): the production solve against the
