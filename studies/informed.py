@@ -44,8 +44,10 @@ class InformedOptions:
     """How the regions are solved."""
 
     axisymmetric: AxisymmetricResolution = field(default_factory=AxisymmetricResolution)
-    #: target size of the graded curved P2 slab mesh of a non-round region [mm]: on the
-    #: drawing's shoulder E·C moved by 0.8 % from 3 to 2.12 mm and by 0.15 % to 1.5 mm
+    #: target size of the graded curved P2 slab mesh of a non-round region [mm] (also the
+    #: node spacing of its ū fit): from 3 to 2.12 mm the drawing's shoulder E·C moved by
+    #: 0.8 %, its grooves' by 4 %, its frequencies by <= 0.01 %; on the stepped cylinder's
+    #: regions the slab path is 1-3 % below the axisymmetric one (bench_informed --checks)
     solid_h_mm: float = 2.12
 
     def method(self, region: Region) -> dict[str, Any]:
