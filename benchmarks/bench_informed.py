@@ -29,19 +29,14 @@ import argparse
 import json
 import logging
 import math
-import sys
 import time
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
-
-from chisel_family import FAMILY  # noqa: E402
-from references import PARAMETRIC, certified_reference, step_dir  # noqa: E402
+from chisel_family import FAMILY  # the script's own folder
+from references import PARAMETRIC, certified_reference, step_dir
 
 
 def _solid(name: str) -> tuple[Any, float]:

@@ -18,15 +18,11 @@ import hashlib
 import json
 import logging
 import os
-import sys
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
-
-from chisel_family import FAMILY, write_family  # noqa: E402
+from chisel_family import FAMILY, write_family  # the script's own folder
 
 PARAMETRIC = ("drawing", "nominal", "stepped_cylinder", "uniform_cylinder")  #: built-in solids
 #: The certify modules whose source is in the key (a changed solver recomputes).
