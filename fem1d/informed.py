@@ -13,7 +13,8 @@ Two corrections, both from the solid's own geometry and elasticity, none fitted 
   on a linear element (∂_z u constant) the consistent mass term
   g_e [[1, −1], [−1, 1]], g_e = ρν²J_e/l_e, J_e the element mean of J(z). On a uniform rod it
   gives ω² = c₀²k² / (1 + ν²k²J/A) (:func:`chisel.fem1d.rayleigh_love_hz`), the first term of
-  the Pochhammer–Chree branch, c/c₀ = 1 − ν²π²(r/Λ)² + O((r/Λ)⁴) (Love 1927, §278).
+  the Pochhammer–Chree branch, c/c₀ = 1 − ν²π²(r/Λ)² + O((r/Λ)⁴) (Rayleigh, The Theory of
+  Sound, vol. 1, §157; Graff, Wave Motion in Elastic Solids, ch. 8).
 * **series compliance** Δc(z) (:class:`SeriesCompliance`): the extra flexibility of the solid
   against the rod under a static axial force N, cumulative from the bottom of a region
   (a junction, a taper, the clamp): Δc(z) = (ū(z) − u₁(z))/N, ū the solid's section-mean

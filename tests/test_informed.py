@@ -58,7 +58,8 @@ def _pochhammer_chree_speed(ka: float, nu: float) -> float:
     """c/c₀ of the lowest longitudinal Pochhammer–Chree branch of a solid cylinder at ka.
 
     (2p/a)(q² + k²) J₁(pa) J₁(qa) − (q² − k²)² J₀(pa) J₁(qa) − 4k²pq J₁(pa) J₀(qa) = 0 with
-    p² = ω²/c_L² − k², q² = ω²/c_T² − k² (Graff, Wave Motion in Elastic Solids, eq. 8.1.36);
+    p² = ω²/c_L² − k², q² = ω²/c_T² − k² (Pochhammer 1876, Chree 1889; Graff, Wave Motion in
+    Elastic Solids, §8.1);
     a = k = 1, c₀ = 1 (E = 1, ρ = 1).
     """
     mu = 1.0 / (2 * (1 + nu))
