@@ -1,4 +1,4 @@
-"""A disk cache of tet meshes, keyed on everything that changes the mesh.
+"""Disk caches of tet meshes and of sliced profiles, keyed on everything that changes them.
 
 The key is the SHA-256 of: the geometric parameters (material and gauge position do not change
 the mesh; the gauge is set on load), the solid kind, the mesher and its settings, the versions
@@ -15,11 +15,19 @@ mesh is returned all the same.
 
 The directory is ``cache_dir`` if given, else ``$CHISEL_CACHE``, else
 ``$XDG_CACHE_HOME/chisel`` (default ``~/.cache/chisel``).
+
+The entry format (:func:`write_entry`, :func:`read_entry`: arrays and their digest in one
+``.npz``, written atomically, read with ``allow_pickle=False``, a bad entry deleted) is shared
+by every cache of the project: the :class:`SliceCache` here (``<cache>/slices``: a solid's
+:class:`~chisel.geometry.slicing.SlicedProfile`, seconds of OCC work, keyed like a mesh on the
+geometric parameters and kind, or the STEP file's digest, and the slicing source) and the
+region compliances (:mod:`chisel.fem3d.junction_cache`, ``<cache>/junctions``).
 """
 
 from __future__ import annotations
 
 import contextlib
+import functools
 import hashlib
 import json
 import logging
@@ -94,17 +102,63 @@ def _digest(arrays: dict[str, np.ndarray]) -> str:
     return digest.hexdigest()
 
 
+def read_entry(path: Path, *, what: str) -> dict[str, np.ndarray] | None:
+    """The arrays of the entry at ``path`` (its digest checked), or None: missing, or unreadable
+    or not matching its digest, and then deleted (``what`` names the cache in the warning)."""
+    if not path.exists():
+        return None
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {k: data[k] for k in data.files}
+        if str(arrays.pop("digest")) != _digest(arrays):
+            raise ValueError("digest mismatch")
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as err:
+        log.warning("%s cache entry %s is corrupt (%s): recomputing", what, path, err)
+        path.unlink(missing_ok=True)
+        return None
+    return arrays
+
+
+def write_entry(path: Path, arrays: dict[str, np.ndarray], *, what: str) -> Path | None:
+    """Write ``arrays`` and their digest to ``path`` atomically (a temporary name renamed);
+    the path, or None with a warning if the cache cannot be written."""
+    tmp = None
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}{TEMP_MARK}", suffix=".npz",
+                                   dir=path.parent)
+        with os.fdopen(fd, "wb") as f:
+            np.savez(f, digest=np.array(_digest(arrays)), **arrays)
+        os.replace(tmp, path)
+    except OSError as err:
+        log.warning("%s cache %s cannot be written (%s); the entry is not cached", what,
+                    path.parent, err.strerror or err)
+        return None
+    finally:
+        if tmp is not None and os.path.exists(tmp):
+            os.unlink(tmp)
+    return path
+
+
+def json_array(value: Any) -> np.ndarray:
+    """``value`` (JSON data) as a uint8 array, for an entry."""
+    return np.frombuffer(json.dumps(value, sort_keys=True).encode(), np.uint8)
+
+
+def array_json(array: np.ndarray) -> Any:
+    """The inverse of :func:`json_array`."""
+    return json.loads(array.tobytes().decode())
+
+
 def _arrays(mesh: TetMesh) -> dict[str, np.ndarray]:
-    info = json.dumps(dict(mesh.info), sort_keys=True).encode()
-    arrays = {"points_mm": mesh.points_mm, "tets": mesh.tets,
-              "info": np.frombuffer(info, np.uint8)}
+    arrays = {"points_mm": mesh.points_mm, "tets": mesh.tets, "info": json_array(dict(mesh.info))}
     arrays.update({f"tag_{k}": v for k, v in mesh.tags.items()})
     return arrays
 
 
 def _mesh(arrays: dict[str, np.ndarray]) -> TetMesh:
     tags = {k.removeprefix("tag_"): v for k, v in arrays.items() if k.startswith("tag_")}
-    info = json.loads(arrays["info"].tobytes().decode())
+    info = array_json(arrays["info"])
     return TetMesh(points_mm=arrays["points_mm"], tets=arrays["tets"], tags=tags,
                    gauge_mm=np.full(3, np.nan), info=info)
 
@@ -125,41 +179,21 @@ class MeshCache:
         if not path.exists():
             log.info("mesh cache miss: %s", path.name)
             return None
+        arrays = read_entry(path, what="mesh")
         try:
-            with np.load(path, allow_pickle=False) as data:
-                arrays = {k: data[k] for k in data.files}
-            digest = str(arrays.pop("digest"))
-            if digest != _digest(arrays):
-                raise ValueError("digest mismatch")
-            mesh = _mesh(arrays)
-        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as err:
+            mesh = None if arrays is None else _mesh(arrays)
+        except (ValueError, KeyError) as err:
             log.warning("mesh cache entry %s is corrupt (%s): rebuilding", path, err)
             path.unlink(missing_ok=True)
             return None
-        log.info("mesh cache hit: %s", path.name)
+        if mesh is not None:
+            log.info("mesh cache hit: %s", path.name)
         return mesh
 
     def store(self, key: str, mesh: TetMesh) -> Path | None:
         """Write ``mesh`` under ``key`` atomically; the entry path, or None (with a warning)
         if the cache cannot be written."""
-        arrays = _arrays(mesh)
-        path = self.path(key)
-        tmp = None
-        try:
-            self.directory.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}{TEMP_MARK}", suffix=".npz",
-                                       dir=self.directory)
-            with os.fdopen(fd, "wb") as f:
-                np.savez(f, digest=np.array(_digest(arrays)), **arrays)
-            os.replace(tmp, path)
-        except OSError as err:
-            log.warning("mesh cache %s cannot be written (%s); the mesh is not cached",
-                        self.directory, err.strerror or err)
-            return None
-        finally:
-            if tmp is not None and os.path.exists(tmp):
-                os.unlink(tmp)
-        return path
+        return write_entry(self.path(key), _arrays(mesh), what="mesh")
 
     def lock_path(self, key: str) -> Path:
         """The lock file held while the entry of ``key`` is built."""
@@ -167,38 +201,102 @@ class MeshCache:
 
     @contextlib.contextmanager
     def building(self, key: str) -> Iterator[None]:
-        """Hold the build lock of ``key`` for the block (see the module docstring).
+        """Hold the build lock of ``key`` for the block (:func:`build_lock`)."""
+        with build_lock(self.lock_path(key), self.path(key), what="mesh"):
+            yield
 
-        If another live process holds it, wait until its entry appears or its lock goes
-        (at most :data:`BUILD_WAIT_S`), then run the block, which should load the entry
-        first and build only if it is still missing.
-        """
-        lock = self.lock_path(key)
-        deadline = time.monotonic() + BUILD_WAIT_S
-        waited = False
-        while True:
+
+@contextlib.contextmanager
+def build_lock(lock: Path, entry: Path, *, what: str) -> Iterator[None]:
+    """Hold ``lock`` while the block builds ``entry`` (see the module docstring).
+
+    If another live process holds it, wait until its entry appears or its lock goes (at most
+    :data:`BUILD_WAIT_S`), then run the block, which should load the entry first and build
+    only if it is still missing. ``what`` names the cache in messages.
+    """
+    deadline = time.monotonic() + BUILD_WAIT_S
+    waited = False
+    while True:
+        try:
+            info = try_acquire(lock)
+        except OSError as err:  # read-only cache: build without a lock
+            log.warning("%s cache lock %s cannot be made (%s)", what, lock, err.strerror or err)
+            yield
+            return
+        if info is None:
+            for stale in entry.parent.glob(f".{entry.stem}{TEMP_MARK}*"):
+                stale.unlink(missing_ok=True)  # ours to remove: we hold the lock
             try:
-                info = try_acquire(lock)
-            except OSError as err:  # read-only cache: build without a lock
-                log.warning("mesh cache lock %s cannot be made (%s)", lock, err.strerror or err)
                 yield
-                return
-            if info is None:
-                for stale in self.directory.glob(f".{self.path(key).stem}{TEMP_MARK}*"):
-                    stale.unlink(missing_ok=True)  # ours to remove: we hold the lock
-                try:
-                    yield
-                finally:
-                    release(lock)
-                return
-            if self.path(key).exists() or time.monotonic() > deadline:
-                if not self.path(key).exists():
-                    log.warning("mesh cache: %s still builds %s; building here too",
-                                describe(info), self.path(key).name)
-                yield
-                return
-            if not waited:
-                log.info("mesh cache: waiting for %s to build %s", describe(info),
-                         self.path(key).name)
-                waited = True
-            time.sleep(POLL_S)
+            finally:
+                release(lock)
+            return
+        if entry.exists() or time.monotonic() > deadline:
+            if not entry.exists():
+                log.warning("%s cache: %s still builds %s; building here too", what,
+                            describe(info), entry.name)
+            yield
+            return
+        if not waited:
+            log.info("%s cache: waiting for %s to build %s", what, describe(info), entry.name)
+            waited = True
+        time.sleep(POLL_S)
+
+
+SLICE_FORMAT = 1  #: bump when the slice entry layout changes
+#: Modules whose source is part of a slice key (the solid and its slicing).
+_SLICE_SOURCES = ("params.py", "sections.py", "solids.py", "drawing.py", "cad.py", "step.py",
+                  "slicing.py")
+
+
+@functools.cache
+def _slice_code() -> tuple[str, dict[str, str]]:
+    """The digest of :data:`_SLICE_SOURCES` and the versions of the libraries that slice."""
+    here = Path(__file__).parent
+    code = hashlib.sha256()
+    for name in _SLICE_SOURCES:
+        code.update((here / name).read_bytes())
+    return code.hexdigest(), {lib: _version(lib) for lib in ("cadquery", "cadquery-ocp", "numpy")}
+
+
+def slice_key(p: ChiselParams, *, kind: str) -> str:
+    """The hex SHA-256 naming the sliced profile of solid ``kind`` of ``p`` (a parametric
+    kind, or ``step:<file digest>``, :attr:`~chisel.geometry.source.SolidSource.mesh_kind`)."""
+    code, versions = _slice_code()
+    geometry = {k: v for k, v in asdict(p).items() if k not in NON_GEOMETRIC}
+    payload = {"format": SLICE_FORMAT, "params": geometry, "kind": kind, "code": code,
+               "versions": versions}
+    return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()
+
+
+class SliceCache:
+    """Sliced profiles in ``<cache>/slices`` (created on first store)."""
+
+    def __init__(self, directory: str | Path | None = None) -> None:
+        root = Path(directory).expanduser() if directory else default_cache_dir()
+        self.directory = root / "slices"
+
+    def path(self, key: str) -> Path:
+        """The entry file of ``key``."""
+        return self.directory / f"slices-{key}.npz"
+
+    def load(self, key: str) -> Any:
+        """The cached :class:`~chisel.geometry.slicing.SlicedProfile` of ``key``, or None."""
+        from chisel.geometry.slicing import profile_from_arrays
+
+        path = self.path(key)
+        arrays = read_entry(path, what="slice")
+        if arrays is None:
+            return None
+        try:
+            return profile_from_arrays(arrays)
+        except (ValueError, KeyError) as err:
+            log.warning("slice cache entry %s is corrupt (%s): recomputing", path, err)
+            path.unlink(missing_ok=True)
+            return None
+
+    def store(self, key: str, sliced: Any) -> Path | None:
+        """Write ``sliced`` under ``key`` atomically (None with a warning if it cannot be)."""
+        from chisel.geometry.slicing import profile_arrays
+
+        return write_entry(self.path(key), profile_arrays(sliced), what="slice")

@@ -16,8 +16,8 @@ are not defined for it; the cylinders of the error budget are not the chisel.
 than a reason of its own.
 
 The cadquery solid (:attr:`SolidSource.shape`) and its sliced A(z)
-(:attr:`SolidSource.sliced`) are made on first use (OpenCascade costs ~0.5 GB and seconds),
-so a source is cheap to build and to validate.
+(:attr:`SolidSource.sliced`, kept in the slice cache) are made on first use (OpenCascade costs
+~0.5 GB and seconds), so a source is cheap to build and to validate.
 """
 
 from __future__ import annotations
@@ -171,10 +171,18 @@ class SolidSource:
 
     @cached_property
     def sliced(self) -> SlicedProfile:
-        """A(z) sliced on the solid's B-rep and the sections found on it (on first use)."""
+        """A(z) sliced on the solid's B-rep and the sections found on it (on first use),
+        through the slice cache (:class:`chisel.geometry.cache.SliceCache`, ``$CHISEL_CACHE``):
+        a solid sliced before is not built again."""
+        from chisel.geometry.cache import SliceCache, slice_key
         from chisel.geometry.slicing import sliced_profile
 
-        return sliced_profile(self.shape, self.length_mm)
+        cache, key = SliceCache(), slice_key(self.params, kind=self.mesh_kind)
+        sliced = cache.load(key)
+        if sliced is None:
+            sliced = sliced_profile(self.shape, self.length_mm)
+            cache.store(key, sliced)
+        return sliced
 
     def limits(self) -> tuple[Limit, ...]:
         """What this source cannot answer, with the reason (none for the chisel's own solids)."""

@@ -69,3 +69,34 @@ def test_cache_dir_from_environment(monkeypatch, tmp_path):
     monkeypatch.delenv("CHISEL_CACHE")
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
     assert default_cache_dir() == tmp_path / "xdg" / "chisel"
+
+
+def test_a_solid_is_sliced_once_and_a_corrupt_slice_entry_is_recomputed(chisel, monkeypatch):
+    """The slice cache beside the meshes ($CHISEL_CACHE/slices): a second source of the same
+    solid reads the first one's profile (no OCC work); another solid or a material change
+    does not / does share it; a damaged entry is deleted and sliced again."""
+    import chisel.geometry.slicing as slicing
+    from chisel.geometry.cache import SliceCache, slice_key
+    from profiles import constant_sections
+
+    calls = []
+
+    def fake(shape, length_mm):
+        calls.append(length_mm)
+        return constant_sections([(0.0, 0.1, 8e-3), (0.1, 0.2, 5e-3)], hexagon=False)
+
+    monkeypatch.setattr(slicing, "sliced_profile", fake)
+    monkeypatch.setattr(type(parametric_source(chisel)), "shape", property(lambda s: None))
+    first = parametric_source(chisel, "nominal").sliced
+    again = parametric_source(chisel.with_values(youngs_modulus_pa=2e11), "nominal").sliced
+    assert len(calls) == 1
+    for a, b in ((first.profile.z, again.profile.z), (first.shape_moments, again.shape_moments),
+                 (first.polar_moment.area_hi, again.polar_moment.area_hi)):
+        np.testing.assert_array_equal(a, b)
+    assert again.sections == first.sections and again.jumps_m == first.jumps_m
+    assert parametric_source(chisel, "stepped_cylinder").sliced is not None
+    assert len(calls) == 2
+    entry = SliceCache().path(slice_key(chisel, kind="nominal"))
+    entry.write_bytes(entry.read_bytes()[:-30])
+    assert parametric_source(chisel, "nominal").sliced is not None
+    assert len(calls) == 3 and SliceCache().load(slice_key(chisel, kind="nominal")) is not None
