@@ -82,7 +82,7 @@ class ComplianceCache:
 
         if path in self._read:
             return self._read[path]
-        arrays = read_entry(path, what="compliance")
+        arrays = read_entry(path, what="compliance", memo=True)
         if arrays is None:
             return None
         try:
@@ -102,9 +102,13 @@ class ComplianceCache:
         """The cached compliance of a region matching ``signature`` in ``bucket``, or None
         (none stored; a corrupt entry is deleted)."""
         exact = self.path(bucket, signature)
-        paths = [exact, *sorted(p for p in self.directory.glob(f"region-{bucket}-*.npz")
-                                if p != exact)]
-        for path in paths:
+
+        def paths() -> Iterator[Path]:
+            yield exact  # the same numbers as stored: no listing of the bucket
+            yield from sorted(p for p in self.directory.glob(f"region-{bucket}-*.npz")
+                              if p != exact)
+
+        for path in paths():
             entry = self._entry(path)
             if entry is not None and signature.matches(
                     RegionSignature(coarse=signature.coarse, vector=entry[0])):

@@ -102,11 +102,23 @@ def _digest(arrays: dict[str, np.ndarray]) -> str:
     return digest.hexdigest()
 
 
-def read_entry(path: Path, *, what: str) -> dict[str, np.ndarray] | None:
+#: Small entries read by this process, by (path, mtime, size): a sweep's cases read the same
+#: slices and compliances again and again (a stat instead of an npz parse and a digest)
+_READ: dict[tuple[str, int, int], dict[str, np.ndarray]] = {}
+_READ_MAX = 1024  #: entries kept in :data:`_READ` (the oldest dropped first)
+
+
+def read_entry(path: Path, *, what: str, memo: bool = False) -> dict[str, np.ndarray] | None:
     """The arrays of the entry at ``path`` (its digest checked), or None: missing, or unreadable
-    or not matching its digest, and then deleted (``what`` names the cache in the warning)."""
-    if not path.exists():
+    or not matching its digest, and then deleted (``what`` names the cache in the warning).
+    ``memo``: keep it for this process (small entries; a changed file is read again)."""
+    try:
+        stat = path.stat()
+    except OSError:
         return None
+    token = (str(path), stat.st_mtime_ns, stat.st_size)
+    if memo and token in _READ:
+        return _READ[token]
     try:
         with np.load(path, allow_pickle=False) as data:
             arrays = {k: data[k] for k in data.files}
@@ -116,6 +128,12 @@ def read_entry(path: Path, *, what: str) -> dict[str, np.ndarray] | None:
         log.warning("%s cache entry %s is corrupt (%s): recomputing", what, path, err)
         path.unlink(missing_ok=True)
         return None
+    if memo:
+        for a in arrays.values():
+            a.flags.writeable = False  # shared by every later read in this process
+        if len(_READ) >= _READ_MAX:
+            _READ.pop(next(iter(_READ)))
+        _READ[token] = arrays
     return arrays
 
 
@@ -285,7 +303,7 @@ class SliceCache:
         from chisel.geometry.slicing import profile_from_arrays
 
         path = self.path(key)
-        arrays = read_entry(path, what="slice")
+        arrays = read_entry(path, what="slice", memo=True)
         if arrays is None:
             return None
         try:

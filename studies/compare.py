@@ -19,7 +19,11 @@ or STEP). For the first ``n_axial`` axial modes it returns a
   eq. 5.4; ``--xi`` at the sliced rod's first two modes) on the sliced rod and on the 3D
   modes, ξ = α/2ω + βω/2, with the projection φᵀ(αM + βK)φ / 2ω of the assembled C as a check;
 * ``error_budget`` (optional, sources with nominal areas): the 3D model against the exact rod on
-  the simpler solids (:mod:`chisel.studies.budget`), through the same 3D path.
+  the simpler solids (:mod:`chisel.studies.budget`), through the same 3D path;
+* ``informed`` (default, every source): the informed rod (:mod:`chisel.studies.informed`: the
+  sliced rod with lateral inertia and each region's static compliance, cached beside the
+  meshes), a fourth rod of ``rods`` and ``axial``, and its terms, which split the gap
+  (:meth:`~chisel.studies.comparison.Comparison.gap_split`).
 """
 
 from __future__ import annotations
@@ -50,6 +54,7 @@ from chisel.studies.convergence.certified import (
     FinestLevel,
 )
 from chisel.studies.damping_law import DampingLaw, DampingLawOptions, resolve_damping
+from chisel.studies.informed import InformedDesign, InformedOptions
 from chisel.studies.numerics import mac_matrix
 from numpy.typing import NDArray
 
@@ -78,6 +83,9 @@ class CompareOptions:
     budget_h0_mm: float = BUDGET_H0_MM  #: the budget solids' coarsest level [mm]
     damping: DampingLawOptions = field(default_factory=DampingLawOptions)  #: the damping law
     mesh_cache: str | None = None  #: mesh cache directory (None: the mesher's default)
+    #: the informed rod's region solves (None: no informed rod); its compliances are cached in
+    #: the mesh cache's ``junctions`` folder
+    informed: InformedOptions | None = field(default_factory=InformedOptions)
 
     def __post_init__(self) -> None:
         if not isinstance(self.n_axial, int) or self.n_axial < 1:
@@ -150,6 +158,17 @@ def _summary(rod: Rod | None, n: int) -> RodSummary | None:
                       frequencies_hz=rod_modes(rod, n).frequencies_hz)
 
 
+def _informed(source: SolidSource, options: CompareOptions) -> InformedDesign | None:
+    """The informed rod of ``source`` with its terms (None: not asked for)."""
+    if options.informed is None:
+        return None
+    from chisel.studies.informed import informed_design
+
+    log.info("informed rod of %s: regions and their compliances", source.label)
+    return informed_design(source, options=options.informed, n_modes=options.n_axial,
+                           cache_dir=options.mesh_cache)
+
+
 def solve_3d(source: SolidSource, options: CompareOptions, estimates_hz: NDArray[np.float64]
              ) -> tuple[FinestLevel, CertifiedFrequencies | None]:
     """The 3D solution of ``options``: (finest level, its certified values or None)."""
@@ -183,10 +202,18 @@ def finest_again(source: SolidSource, options: CompareOptions,
 def compare_with_modes(source: SolidSource, options: CompareOptions
                        ) -> tuple[Comparison, FinestLevel]:
     """:func:`compare` and the finest 3D level it used (its mesh and modes, for renders)."""
+    if options.informed is not None:
+        from chisel.studies.informed import check_informed
+
+        check_informed(source)
     rods: SourceRods = source_rods(source)
     n = options.n_axial
     summaries = {RodName.PAPER: _summary(rods.paper, n), RodName.NOMINAL: _summary(rods.nominal, n),
                  RodName.SLICED: _summary(rods.sliced, n)}
+    informed = _informed(source, options)
+    summaries[RodName.INFORMED] = None if informed is None else RodSummary(
+        elements=len(informed.rod.lengths), mass_kg=rod_mass_kg(informed.rod),
+        frequencies_hz=informed.informed_hz)
     sliced = rod_modes(rods.sliced, n)
     log.info("3D axial modes of %s", source.label)
     finest, certified = solve_3d(source, options, sliced.frequencies_hz)
@@ -209,7 +236,7 @@ def compare_with_modes(source: SolidSource, options: CompareOptions
         damping=modal_damping(law, sliced.frequencies_hz, ax), certified=certified,
         areas=_areas(source, f3) if nominal else None,
         error_budget=_budget(source, f3, None if certified is None else certified.errors_hz,
-                             options) if budget else None)
+                             options) if budget else None, informed=informed)
     return comparison, finest
 
 

@@ -9,6 +9,7 @@ differences are ratios less one, f_a/f_b − 1 [-]; mode numbers are 1-based.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 from enum import StrEnum
@@ -22,6 +23,7 @@ from chisel.studies.areas import AreaMeasurement
 from chisel.studies.budget import BudgetRow
 from chisel.studies.convergence.certified import CertifiedFrequencies
 from chisel.studies.damping_law import DampingLaw
+from chisel.studies.informed import InformedDesign
 from numpy.typing import NDArray
 
 
@@ -31,6 +33,9 @@ class RodName(StrEnum):
     PAPER = "paper"  #: the paper's 15-element rod, nominal areas
     NOMINAL = "nominal"  #: converged rod (elements <= 1 mm), nominal areas
     SLICED = "sliced"  #: converged rod, areas sliced on the solid's B-rep
+    #: the sliced rod with lateral inertia and the regions' static compliances
+    #: (:mod:`chisel.studies.informed`)
+    INFORMED = "informed"
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -166,11 +171,18 @@ class MeshInfo:
                 "h_mm": self.h_mm}
 
 
+#: The term of a gap split that is what the informed rod leaves to 3D (3D / informed − 1).
+REMAINDER = "remainder"
+
+
 @dataclass(frozen=True, kw_only=True)
 class GapTerm:
-    """One step from the paper's rod to the 3D solid: f_after / f_before − 1 per mode."""
+    """One step from a rod toward the 3D solid: f_after / f_before − 1 per mode."""
 
-    name: str  #: ``discretisation``, ``areas`` or ``3d``
+    #: ``discretisation``, ``areas``, then with the informed rod ``lateral inertia``, each
+    #: region's name (``clamp end``, ``junction@173.5mm``...), ``clamp`` and ``remainder``;
+    #: without it ``3d``
+    name: str
     what: str  #: the step in words
     rel: NDArray[np.float64]  #: f_after / f_before − 1 [-], (n,)
 
@@ -196,6 +208,8 @@ class Comparison:
     certified: CertifiedFrequencies | None  #: the 3D levels and error bars (None: one level)
     areas: AreaMeasurement | None  #: the paper's area assumptions measured (parametric)
     error_budget: tuple[BudgetRow, ...] | None  #: the simpler solids (None: not run)
+    #: the informed rod's terms and regions (None: not asked for)
+    informed: InformedDesign | None = None
 
     @property
     def f3d_hz(self) -> NDArray[np.float64]:
@@ -207,20 +221,46 @@ class Comparison:
         summary = self.rods[rod]
         return None if summary is None else summary.frequencies_hz
 
+    def worst(self, rod: RodName) -> AxialRow | None:
+        """The axial mode where ``rod`` is farthest from 3D (None: no such rod)."""
+        if self.rods[rod] is None:
+            return None
+        return max(self.axial, key=lambda a: abs(a.gap(rod)))
+
+    @property
+    def split_start(self) -> RodName | None:
+        """The rod :meth:`gap_split` starts from: the paper's, else (no paper rod) the sliced
+        rod if the informed rod is there to split its gap; None: no split."""
+        if self.rods[RodName.PAPER] is not None and self.rods[RodName.NOMINAL] is not None:
+            return RodName.PAPER
+        return RodName.SLICED if self.informed is not None else None
+
     def gap_split(self) -> tuple[GapTerm, ...] | None:
-        """The paper rod's gap to 3D, 1 + g = Π (1 + t), step by step: its discretisation
-        (paper → nominal rod), the area assumptions (nominal → sliced rod), what a rod cannot
-        see (sliced rod → 3D). None without a paper rod."""
-        paper, nominal = self.rod_hz(RodName.PAPER), self.rod_hz(RodName.NOMINAL)
-        if paper is None or nominal is None:
+        """The gap of :attr:`split_start` to 3D, 1 + g = Π (1 + t), step by step: the paper's
+        discretisation (paper → nominal rod), its area assumptions (nominal → sliced rod),
+        then, with the informed rod, each of its terms (lateral inertia, each region with a
+        sliding bottom, the clamp) and what remains (informed rod → 3D); without it one term,
+        what a rod cannot see (sliced rod → 3D). None: no paper and no informed rod."""
+        start = self.split_start
+        if start is None:
             return None
         sliced = self.rod_hz(RodName.SLICED)
-        return (GapTerm(name="discretisation", what="the paper's 15 elements refined to 1 mm",
-                        rel=nominal / paper - 1.0),
-                GapTerm(name="areas", what="the nominal areas replaced by the sliced ones",
-                        rel=sliced / nominal - 1.0),
-                GapTerm(name="3d", what="what a rod cannot see (lateral inertia, the clamp, "
-                        "the stress flow round the steps)", rel=self.f3d_hz / sliced - 1.0))
+        terms = []
+        if start is RodName.PAPER:
+            paper, nominal = self.rod_hz(RodName.PAPER), self.rod_hz(RodName.NOMINAL)
+            terms += [GapTerm(name="discretisation", what="the paper's 15 elements refined to "
+                              "1 mm", rel=nominal / paper - 1.0),
+                      GapTerm(name="areas", what="the nominal areas replaced by the sliced ones",
+                              rel=sliced / nominal - 1.0)]
+        if self.informed is None:
+            return (*terms, GapTerm(name="3d", what="what a rod cannot see (lateral inertia, "
+                                    "the clamp, the stress flow round the steps)",
+                                    rel=self.f3d_hz / sliced - 1.0))
+        steps = self.informed.terms
+        terms += [GapTerm(name=t.name, what=t.what, rel=t.frequencies_hz / p.frequencies_hz - 1)
+                  for p, t in itertools.pairwise(steps)]
+        return (*terms, GapTerm(name=REMAINDER, what="what the informed rod leaves to 3D",
+                                rel=self.f3d_hz / self.informed.informed_hz - 1.0))
 
     def to_dict(self) -> dict[str, Any]:
         """The ``chisel compare --json`` object (and ``compare`` of ``results.json``)."""
@@ -237,4 +277,6 @@ class Comparison:
                 "areas": None if self.areas is None else self.areas.to_dict(),
                 "error_budget": None if self.error_budget is None
                 else [b.to_dict() for b in self.error_budget],
-                "gap_split": None if split is None else [g.to_dict() for g in split]}
+                "gap_split": None if split is None else [g.to_dict() for g in split],
+                "gap_split_from": None if self.split_start is None else str(self.split_start),
+                "informed": None if self.informed is None else self.informed.to_dict()}

@@ -277,6 +277,11 @@ def informed_rod_of(base: Rod, sliced: SlicedProfile, regions: tuple[RegionResul
                         corrections=corrections)
 
 
+def _check_modes(n_modes: int, rod: Rod) -> None:
+    if not 1 <= n_modes <= rod.n_dofs:
+        raise ValueError(f"n_modes must be in [1, {rod.n_dofs}] (the rod's DOFs), got {n_modes}")
+
+
 def informed_design(source: SolidSource, *, options: InformedOptions = InformedOptions(),
                     n_modes: int = 4, element_length: float = FINE_ELEMENT_LENGTH,
                     cache_dir: str | Path | None = None) -> InformedDesign:
@@ -295,8 +300,7 @@ def informed_design(source: SolidSource, *, options: InformedOptions = InformedO
 
     check_informed(source)
     base = source_sliced_rod(source, element_length=element_length)
-    if not 1 <= n_modes <= base.n_dofs:
-        raise ValueError(f"n_modes must be in [1, {base.n_dofs}] (the rod's DOFs), got {n_modes}")
+    _check_modes(n_modes, base)
     sliced, nu = source.sliced, source.params.poisson_ratio
     regions = region_results(lambda: source.shape, sliced, poisson_ratio=nu, options=options,
                              cache_dir=cache_dir)
@@ -319,6 +323,7 @@ def informed_hz(source: SolidSource, *, n_modes: int = 4,
 
     check_informed(source)
     base = source_sliced_rod(source, element_length=element_length)
+    _check_modes(n_modes, base)
     sliced, nu = source.sliced, source.params.poisson_ratio
     regions = region_results(lambda: source.shape, sliced, poisson_ratio=nu, options=options,
                              cache_dir=cache_dir)

@@ -1,11 +1,19 @@
 """Natural modes of one solid source (``chisel modes``): its 1D rods or its 3D solid.
 
-1D: every rod the source has (:func:`chisel.fem1d.rods.source_rods`): the paper's rod with
-the elements asked for (the paper's 4/4/4/3 by default), the converged rod with the nominal
-areas, and the converged rod with the sliced areas; a coarse paper rod's discretisation error
-e_i = f_i / f_i,converged − 1 is stated per mode. The converged rods follow the solid's own
-section lengths: for a chisel longer than the paper's, 15 elements are no longer enough, and
-the error column says so.
+1D: the rods asked for (:class:`ModesRod`, ``--rod``), each where the source has it
+(:func:`chisel.fem1d.rods.source_rods`):
+
+* ``paper``: the paper's rod with the elements asked for (the paper's 4/4/4/3 by default),
+  the nominal areas (:attr:`RodName.PAPER`);
+* ``converged``: the converged rods, about 1 mm elements, with the nominal areas
+  (:attr:`RodName.NOMINAL`) and with the areas sliced on the solid (:attr:`RodName.SLICED`);
+* ``informed``: the sliced rod with lateral inertia and the regions' static compliances
+  (:attr:`RodName.INFORMED`, :mod:`chisel.studies.informed`), and its terms.
+
+By default ``paper`` and ``converged``. With the paper's rod, its discretisation error
+e_i = f_i / f_i,converged − 1 (against the nominal converged rod) is stated per mode. The
+converged rods follow the solid's own section lengths: for a chisel longer than the paper's,
+15 elements are no longer enough, and the error column says so.
 
 3D: every mode up to past the ``n_axial``-th axial one, classified (:mod:`chisel.fem3d`), on
 one graded curved P2 level of the solid (the 3D path of every study) or on a given mesh file.
@@ -14,7 +22,8 @@ one graded curved P2 level of the solid (the 3D path of every study) or on a giv
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +35,7 @@ from chisel.geometry.mesh import DEFAULT_H_MM
 from chisel.geometry.source import SolidSource
 from chisel.geometry.tetmesh import UNITS_MM, TetMesh
 from chisel.studies.comparison import MeshInfo, RodName, RodSummary
+from chisel.studies.informed import InformedDesign, InformedOptions
 from numpy.typing import NDArray
 
 log = logging.getLogger(__name__)
@@ -33,6 +43,21 @@ log = logging.getLogger(__name__)
 MODELS = ("1d", "3d")  #: the models ``chisel modes`` solves
 #: a coarse rod whose mode is off the converged one by more than this gets a warning
 DISCRETISATION_WARN_REL = 0.01
+
+
+class ModesRod(StrEnum):
+    """The values of ``--rod``: which of the solid's rods ``chisel modes --model 1d`` solves."""
+
+    PAPER = "paper"  #: the paper's rod (nominal areas, ``elements`` per section)
+    CONVERGED = "converged"  #: the converged rods, nominal and sliced areas
+    INFORMED = "informed"  #: the informed rod
+
+    @property
+    def rods(self) -> tuple[RodName, ...]:
+        """The rods of the comparison (:class:`RodName`) this value names."""
+        return {ModesRod.PAPER: (RodName.PAPER,),
+                ModesRod.CONVERGED: (RodName.NOMINAL, RodName.SLICED),
+                ModesRod.INFORMED: (RodName.INFORMED,)}[self]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -47,10 +72,22 @@ class ModesOptions:
     h_mm: float = DEFAULT_H_MM  #: 3D: size of the graded curved P2 level [mm]
     mesh: Path | None = None  #: 3D: solve this tagged VTU instead of meshing
     mesh_units: str = "mm"  #: 3D: coordinate units of ``mesh`` ("mm" or "m")
+    #: 1D: the rods solved (any of :class:`ModesRod`)
+    rods: tuple[ModesRod, ...] = (ModesRod.PAPER, ModesRod.CONVERGED)
+    #: 1D: the informed rod's region solves
+    informed: InformedOptions = field(default_factory=InformedOptions)
 
     def __post_init__(self) -> None:
         if self.model not in MODELS:
             raise ValueError(f"model must be one of {MODELS}, got {self.model!r}")
+        try:
+            rods = tuple(dict.fromkeys(ModesRod(r) for r in self.rods))
+        except ValueError:
+            raise ValueError(f"rods must be among {', '.join(ModesRod)}, got "
+                             f"{', '.join(map(str, self.rods))}") from None
+        if not rods:
+            raise ValueError(f"rods must name at least one of {', '.join(ModesRod)}")
+        object.__setattr__(self, "rods", rods)
         if self.n_axial < 1:
             raise ValueError(f"n_axial must be >= 1, got {self.n_axial}")
         if len(self.elements) != len(PAPER_ELEMENTS) or min(self.elements) < 1:
@@ -71,48 +108,71 @@ class ModesOptions:
 
 @dataclass(frozen=True, kw_only=True)
 class RodModesResult:
-    """The rods of a source and their first axial frequencies."""
+    """The rods of a source asked for and their first axial frequencies."""
 
     elements: tuple[int, ...]  #: the paper rod's elements per section
-    rods: dict[RodName, RodSummary | None]  #: each rod (None: not defined for the source)
+    asked: tuple[ModesRod, ...]  #: the rods asked for (``--rod``)
+    #: every rod of the comparison (None: not asked for, or not defined for the source)
+    rods: dict[RodName, RodSummary | None]
     cad_mass_kg: float  #: ρ V of the solid's B-rep [kg]
-
-    @property
-    def discretisation_rel(self) -> NDArray[np.float64] | None:
-        """The paper rod's error per mode, f / f_nominal − 1 (None without a paper rod)."""
-        paper, nominal = self.rods[RodName.PAPER], self.rods[RodName.NOMINAL]
-        if paper is None or nominal is None:
-            return None
-        return paper.frequencies_hz / nominal.frequencies_hz - 1.0
+    #: the paper rod's error per mode, f / f_nominal − 1, (n,) (None without a paper rod)
+    discretisation_rel: NDArray[np.float64] | None
+    informed: InformedDesign | None  #: the informed rod's terms and regions (if asked)
 
     def to_dict(self) -> dict[str, Any]:
         """The ``chisel modes --model 1d --json`` object."""
         e = self.discretisation_rel
-        return {"model": "1d", "elements": list(self.elements), "cad_mass_kg": self.cad_mass_kg,
+        return {"model": "1d", "elements": list(self.elements),
+                "rod": [str(r) for r in self.asked], "cad_mass_kg": self.cad_mass_kg,
                 "rods": {str(k): None if v is None else v.to_dict() for k, v in self.rods.items()},
-                "discretisation_rel": None if e is None else e.tolist()}
+                "discretisation_rel": None if e is None else e.tolist(),
+                "informed": None if self.informed is None else self.informed.to_dict()}
 
 
-def rod_modes_result(source: SolidSource, options: ModesOptions) -> RodModesResult:
-    """Solve every rod of ``source`` (the paper rod with ``options.elements``)."""
-    from chisel.fem1d.rods import source_rods, variant_rod
+def _summary(name: RodName, rod: Any, n: int) -> RodSummary | None:
     from chisel.fem1d.sliced import rod_mass_kg
 
-    rods = source_rods(source, element_length=options.element_length_mm * 1e-3)
+    if rod is None:
+        return None
+    if n > rod.n_dofs:
+        raise ValueError(f"n_axial must be <= {rod.n_dofs} for the {name} rod of "
+                         f"{len(rod.lengths)} elements, got {n}")
+    return RodSummary(elements=len(rod.lengths), mass_kg=rod_mass_kg(rod),
+                      frequencies_hz=rod_modes(rod, n).frequencies_hz)
+
+
+def rod_modes_result(source: SolidSource, options: ModesOptions, *,
+                     cache_dir: str | Path | None = None) -> RodModesResult:
+    """Solve the rods ``options.rods`` of ``source`` (the paper rod with ``options.elements``;
+    the informed rod's compliances cached in ``cache_dir``, None: ``$CHISEL_CACHE``)."""
+    from chisel.fem1d.rods import source_rods, variant_rod
+    from chisel.fem1d.sliced import rod_mass_kg
+    from chisel.studies.informed import check_informed, informed_design
+
+    asked = {r for x in options.rods for r in x.rods}
+    if RodName.INFORMED in asked:
+        check_informed(source)
+    length, n = options.element_length_mm * 1e-3, options.n_axial
+    rods = source_rods(source, element_length=length)
     paper = None if rods.paper is None else variant_rod(source.params, source.kind,
                                                        tuple(options.elements))
-    out = {}
-    for name, rod in ((RodName.PAPER, paper), (RodName.NOMINAL, rods.nominal),
-                      (RodName.SLICED, rods.sliced)):
-        if rod is not None and options.n_axial > rod.n_dofs:
-            raise ValueError(f"n_axial must be <= {rod.n_dofs} for the {name} rod of "
-                             f"{len(rod.lengths)} elements, got {options.n_axial}")
-        out[name] = None if rod is None else RodSummary(
-            elements=len(rod.lengths), mass_kg=rod_mass_kg(rod),
-            frequencies_hz=rod_modes(rod, options.n_axial).frequencies_hz)
-    result = RodModesResult(elements=tuple(options.elements), rods=out,
-                            cad_mass_kg=source.params.density_kg_m3 * source.sliced.volume_m3)
-    e = result.discretisation_rel
+    out = {name: _summary(name, rod, n) if name in asked else None
+           for name, rod in ((RodName.PAPER, paper), (RodName.NOMINAL, rods.nominal),
+                             (RodName.SLICED, rods.sliced))}
+    informed = None
+    if RodName.INFORMED in asked:
+        informed = informed_design(source, options=options.informed, n_modes=n,
+                                   element_length=length, cache_dir=cache_dir)
+    out[RodName.INFORMED] = None if informed is None else RodSummary(
+        elements=len(informed.rod.lengths), mass_kg=rod_mass_kg(informed.rod),
+        frequencies_hz=informed.informed_hz)
+    e = None
+    if out[RodName.PAPER] is not None:
+        nominal = out[RodName.NOMINAL] or _summary(RodName.NOMINAL, rods.nominal, n)
+        e = out[RodName.PAPER].frequencies_hz / nominal.frequencies_hz - 1.0
+    result = RodModesResult(elements=tuple(options.elements), asked=options.rods, rods=out,
+                            cad_mass_kg=source.params.density_kg_m3 * source.sliced.volume_m3,
+                            discretisation_rel=e, informed=informed)
     if e is not None and np.max(np.abs(e)) > DISCRETISATION_WARN_REL:
         worst = int(np.argmax(np.abs(e)))
         log.warning("the %d-element rod is %+.1f %% off the converged rod on mode %d: use "

@@ -39,6 +39,7 @@ from chisel.studies.convergence.certified import CertifyOptions, FinestLevel
 from chisel.studies.convergence.nested import Convergence3DResult, Sweep3DOptions
 from chisel.studies.convergence.richardson import ConvergenceResult
 from chisel.studies.damping_law import DampingLawOptions
+from chisel.studies.informed import InformedOptions
 from chisel.studies.measurement import Measurement3D
 from chisel.studies.paper import PaperResult
 from chisel.studies.report.figures import Figures, RenderedModes
@@ -52,11 +53,17 @@ CODE_1D = ("chisel.geometry", "chisel.fem1d", "chisel.damping", "chisel.studies.
            "chisel.studies.convergence")
 CODE_3D = ("chisel.geometry", "chisel.fem1d", "chisel.fem3d", "chisel.damping",
            "chisel.studies.compare", "chisel.studies.comparison", "chisel.studies.areas",
+           "chisel.studies.informed",
            "chisel.studies.budget", "chisel.studies.convergence", "chisel.studies.numerics",
            "chisel.studies.damping_law", "chisel.studies.report.render",
            "chisel.studies.report.modeset", "chisel.studies.study")
 CODE_GAUGE = ("chisel.geometry", "chisel.fem1d", "chisel.fem3d", "chisel.damping",
               "chisel.studies.measurement", "chisel.studies.damping_law", "chisel.studies.paper")
+
+
+#: The quick study's informed rod: slabs at 4 mm (the drawing's regions in ~13 s instead of
+#: ~60 s at 2.12 mm; its frequencies 0.02 % higher)
+QUICK_INFORMED = InformedOptions(solid_h_mm=4.0)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -83,6 +90,8 @@ class StudyOptions:
     #: bound of the certified levels [GB] (None: half the memory the machine has available when
     #: the study runs; only a given bound is part of the steps' keys)
     max_memory_gb: float | None = None
+    #: the informed rod's region solves (None: no informed rod)
+    informed: InformedOptions | None = field(default_factory=InformedOptions)
 
     def __post_init__(self) -> None:
         for name, low in (("n_axial", 1), ("levels_1d", 3), ("conv_levels", 1), ("n_bending", 0)):
@@ -96,7 +105,7 @@ class StudyOptions:
         if quick:
             values = {"certify": CertifyOptions(rtol=1e-2, h0_mm=12.0), "n_bending": 2,
                       "levels_1d": 5, "gauge_cutoff_hz": 30e3, "budget": False, "gif": False,
-                      **values}
+                      "informed": QUICK_INFORMED, **values}
         return cls(quick=quick, **values)
 
     def memory_bound_gb(self) -> float:
@@ -113,7 +122,8 @@ class StudyOptions:
         return CompareOptions(n_axial=self.n_axial, certify=certify,
                               budget=self.budget, budget_rtol=self.budget_rtol,
                               budget_h0_mm=self.budget_h0_mm,
-                              damping=self.damping, mesh_cache=self.mesh_cache)
+                              damping=self.damping, mesh_cache=self.mesh_cache,
+                              informed=self.informed)
 
     def sweep_options(self) -> Sweep3DOptions:
         """The method checks' settings."""

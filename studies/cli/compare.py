@@ -9,6 +9,7 @@ from chisel.studies.cli import options as opts
 from chisel.studies.cli.commands import summary
 from chisel.studies.compare import STUDY_RTOL, CompareOptions
 from chisel.studies.comparison import AxialRow, Comparison, RodName
+from chisel.studies.informed import InformedOptions
 from chisel.studies.report.output import format_table, print_json
 
 
@@ -25,8 +26,20 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
                         f"default {STUDY_RTOL:g})")
     c.add_argument("--h-mm", type=float, default=None,
                    help="--no-certify: size of the one graded level [mm] (default 3)")
+    c.add_argument("--no-informed", action="store_true",
+                   help="skip the informed rod (its regions' static solves, cached)")
     opts.add_solid_command_options(c, certify=True, damping=True)
+    opts.add_informed_options(c)
     c.set_defaults(func=run)
+
+
+def _informed(args: argparse.Namespace) -> InformedOptions | None:
+    if args.no_informed:
+        if args.region_h_mm is not None:
+            raise ValueError("--region-h-mm sizes the informed rod's regions: it cannot be "
+                             "combined with --no-informed")
+        return None
+    return opts.informed_options(args)
 
 
 def compare_options(args: argparse.Namespace, bound_gb: float) -> CompareOptions:
@@ -37,7 +50,7 @@ def compare_options(args: argparse.Namespace, bound_gb: float) -> CompareOptions
     if args.no_certify:
         opts.refuse_certify_options(args, "they cannot be combined with --no-certify")
         h_mm = DEFAULT_H_MM if args.h_mm is None else args.h_mm
-        return CompareOptions(n_axial=n_axial, h_mm=h_mm,
+        return CompareOptions(n_axial=n_axial, h_mm=h_mm, informed=_informed(args),
                               budget=not args.no_budget, damping=opts.damping_options(args))
     if args.h_mm is not None:
         raise ValueError("--h-mm sizes the one level of --no-certify; the certified sequence "
@@ -45,7 +58,7 @@ def compare_options(args: argparse.Namespace, bound_gb: float) -> CompareOptions
     certify = opts.certify_options(args, rtol=args.rtol or STUDY_RTOL, n_axial=n_axial,
                               max_memory_gb=bound_gb)
     return CompareOptions(n_axial=n_axial, certify=certify, budget=not args.no_budget,
-                          damping=opts.damping_options(args))
+                          damping=opts.damping_options(args), informed=_informed(args))
 
 
 def run(args: argparse.Namespace, params: ChiselParams) -> int:
@@ -94,13 +107,22 @@ def compare_text(c: Comparison) -> str:
            f"certified, {len(cert.levels)} levels, {cert.stop_reason}")
     parts = [f"{c.source.label}: rods vs 3D P{c.mesh.order} ({how}; finest {c.mesh.dofs} dofs)"
              f"\n{axial}"]
+    worst = c.worst(RodName.INFORMED)
+    if worst is not None:
+        error = worst.gap_error(RodName.INFORMED)
+        parts[0] += (f"\nthe informed rod is within {100 * abs(worst.gap(RodName.INFORMED)):.3f} "
+                     f"% of 3D (mode {worst.mode}"
+                     + ("" if error is None else f"; its 3D bar {100 * error:.3f} %") + ")")
     if cert is not None and not cert.converged:
         parts.append(f"--rtol {cert.rtol:g} not reached: {cert.stop_reason}")
     split = c.gap_split()
     if split is not None:
-        parts.append("The paper rod's gap, step by step\n" + format_table(
-            ("step", *[f"mode {a.mode}" for a in c.axial]),
-            [(t.what, *[_pct(x, 3) for x in t.rel]) for t in split]))
+        parts.append(f"The {c.split_start} rod's gap to 3D, term by term (1 + gap = the "
+                     "product of 1 + each)\n" + format_table(
+                         ("term", *[f"mode {a.mode}" for a in c.axial], "what"),
+                         [(t.name, *[_pct(x, 3) for x in t.rel], t.what) for t in split]))
+    if c.informed is not None:
+        parts.append(regions_text(c))
     if c.areas is not None:
         a = c.areas
         parts.append("Area assumptions (converged rod, each section sliced on the solid)\n"
@@ -127,3 +149,16 @@ def compare_text(c: Comparison) -> str:
         parts.append("Not for this solid:\n" + "\n".join(
             f"- {x.capability}: {x.why}" for x in c.source.limits))
     return "\n\n".join(parts)
+
+
+def regions_text(c: Comparison) -> str:
+    """The informed rod's regions (static solves) and the cost of one design."""
+    d = c.informed
+    rows = [(x.region.name, f"{1e3 * x.region.z_lo:.1f}-{1e3 * x.region.z_hi:.1f}", x.method,
+             f"{x.sliding.total:+.4f}", "" if x.clamped is None else f"{x.clamped.total:+.4f}",
+             "solved now" if x.computed else "read")
+            for x in d.regions]
+    return (f"The informed rod's regions ({len(d.rod.lengths)} elements; one design with its "
+            f"regions cached {1e3 * d.seconds_per_design:.1f} ms)\n"
+            + format_table(("region", "z [mm]", "solve", "E·C sliding [1/m]",
+                            "E·C clamped [1/m]", "cache"), rows))

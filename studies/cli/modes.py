@@ -4,6 +4,7 @@ or the certified sequence with ``--rtol``)."""
 from __future__ import annotations
 
 import argparse
+import itertools
 import sys
 from functools import partial
 from pathlib import Path
@@ -13,12 +14,12 @@ from chisel.geometry import ChiselParams
 from chisel.studies.cli import options as opts
 from chisel.studies.cli.commands import summary
 from chisel.studies.comparison import RodName
-from chisel.studies.modes import MODELS, ModesOptions, RodModesResult, SolidModesResult
+from chisel.studies.modes import MODELS, ModesOptions, ModesRod, RodModesResult, SolidModesResult
 from chisel.studies.report.output import check_writable, format_table, print_json
 
 _MODES_OPTIONS = {"n_axial": "n_axial", "elements": "elements",
                   "element_length_mm": "element_length_mm", "order": "order", "h_mm": "h_mm",
-                  "mesh": "mesh", "mesh_units": "mesh_units"}
+                  "mesh": "mesh", "mesh_units": "mesh_units", "rods": "rod"}
 
 
 def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
@@ -27,6 +28,11 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
     m = sub.add_parser("modes", parents=[common], help=summary("modes"))
     m.add_argument("--model", choices=MODELS, required=True)
     m.add_argument("--n-axial", type=int, help=f"axial modes wanted (default {d('n_axial')})")
+    m.add_argument("--rod", nargs="+", choices=[str(r) for r in ModesRod], metavar="ROD",
+                   help="1D: the rods to solve, any of paper (the paper's 15 elements, nominal "
+                        "areas), converged (1 mm elements: the nominal and the sliced rod), "
+                        "informed (the sliced rod with lateral inertia and the regions' "
+                        "compliances) (default: paper converged)")
     m.add_argument("--elements", type=int, nargs=4, metavar="N",
                    help="1D: the paper rod's elements per section, top to bottom (default "
                         f"{' '.join(map(str, d('elements')))})")
@@ -47,6 +53,7 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
     m.add_argument("--uff", type=Path, metavar="FILE.uff",
                    help="3D: every mode as UFF dataset 55 (with the nodes, dataset 2411)")
     opts.add_solid_command_options(m, certify=True)
+    opts.add_informed_options(m)
     m.set_defaults(func=run)
 
 
@@ -88,7 +95,10 @@ def run(args: argparse.Namespace, params: ChiselParams) -> int:
     if source.is_step and args.elements is not None:
         raise ValueError("--cad takes no --elements: a STEP solid's rods come from its sliced "
                          "sections (size them with --element-length-mm)")
-    options = opts.options_from(ModesOptions, args, _MODES_OPTIONS, model=args.model)
+    if args.model != "1d" and (args.rod is not None or args.region_h_mm is not None):
+        raise ValueError("--rod and --region-h-mm choose the 1D rods: they need --model 1d")
+    options = opts.options_from(ModesOptions, args, _MODES_OPTIONS, model=args.model,
+                                informed=opts.informed_options(args))
     bound = memory_bound(args.max_memory_gb)
     if args.rtol is not None:
         return _run_certified(args, source, options, bound)
@@ -149,12 +159,34 @@ def rods_text(r: RodModesResult) -> str:
     """The human-readable form of ``chisel modes --model 1d``."""
     rods = [n for n in RodName if r.rods[n] is not None]
     e = r.discretisation_rel
-    n = len(r.rods[RodName.SLICED].frequencies_hz)
+    n = len(r.rods[rods[0]].frequencies_hz)
     rows = [(k + 1, *[f"{r.rods[x].frequencies_hz[k]:.1f}" for x in rods],
              *(() if e is None else (f"{100 * e[k]:+.3f} %",))) for k in range(n)]
     head = ("mode", *[f"{x} rod, {r.rods[x].elements} el. [Hz]" for x in rods],
             *(() if e is None else ("paper rod's discretisation",)))
-    return "Axial modes of the rods\n" + format_table(head, rows)
+    parts = ["Axial modes of the rods\n" + format_table(head, rows)]
+    if r.informed is not None:
+        parts.append(informed_text(r.informed))
+    return "\n\n".join(parts)
+
+
+def informed_text(d: Any) -> str:
+    """The informed rod's terms and regions (an ``InformedDesign``) as text."""
+    terms = d.terms
+    steps = format_table(
+        ("term", *[f"mode {k + 1}" for k in range(len(d.informed_hz))], "C [m/N]"),
+        [(t.name, *[f"{100 * (f / g - 1):+.3f} %" for f, g in zip(
+            t.frequencies_hz, p.frequencies_hz, strict=True)],
+          f"{t.compliance_m_per_n:+.3e}" if t.compliance_m_per_n else "")
+         for p, t in itertools.pairwise(terms)])
+    regions = format_table(
+        ("region", "z [mm]", "solve", "E·C sliding [1/m]", "clamped [1/m]", "cache"),
+        [(x.region.name, f"{1e3 * x.region.z_lo:.1f}-{1e3 * x.region.z_hi:.1f}", x.method,
+          f"{x.sliding.total:+.4f}", "" if x.clamped is None else f"{x.clamped.total:+.4f}",
+          "solved now" if x.computed else "read") for x in d.regions])
+    return (f"The informed rod, term by term (each term's change of f, from the sliced rod)\n"
+            f"{steps}\n\nIts regions (static solves; one design with them cached: "
+            f"{1e3 * d.seconds_per_design:.1f} ms)\n{regions}")
 
 
 def modes_text(r: SolidModesResult) -> str:

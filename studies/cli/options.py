@@ -4,7 +4,7 @@ Options are declared once, in the study layer's options dataclasses: an argparse
 ``default=None`` and its help shows the dataclass default (:func:`default_of`), and
 :func:`options_from` builds the dataclass from the options given, so the dataclass validates
 them and supplies every default. The shared groups: the solid source (:func:`source_from`),
-the memory bound, the damping law and the certified 3D sequence.
+the memory bound, the damping law, the certified 3D sequence and the informed rod's regions.
 """
 
 from __future__ import annotations
@@ -22,6 +22,7 @@ if TYPE_CHECKING:
     from chisel.geometry.source import SolidSource
     from chisel.studies.convergence.certified import CertifyOptions
     from chisel.studies.damping_law import DampingLawOptions
+    from chisel.studies.informed import InformedOptions
 
 T = TypeVar("T")
 
@@ -173,3 +174,22 @@ def add_solid_command_options(parser: argparse.ArgumentParser, *, certify: bool 
         add_damping_options(parser)
     add_memory_option(parser)
     add_source_options(parser, kind=True)
+
+
+def add_informed_options(parser: argparse.ArgumentParser) -> None:
+    """``--region-h-mm``: the slab mesh of the informed rod's non-round regions."""
+    from chisel.studies.informed import SOLID_H_RANGE_MM, InformedOptions
+
+    lo, hi = SOLID_H_RANGE_MM
+    g = parser.add_argument_group("the informed rod (regions solved statically, cached)")
+    g.add_argument("--region-h-mm", type=float, default=None, metavar="MM",
+                   help="graded curved P2 mesh size of a non-round region's slab (default "
+                        f"{default_of(InformedOptions, 'solid_h_mm'):g} mm, in [{lo:g}, "
+                        f"{hi:g}])")
+
+
+def informed_options(args: argparse.Namespace) -> InformedOptions:
+    """The :class:`InformedOptions` of the command line (a ``ValueError`` names the option)."""
+    from chisel.studies.informed import InformedOptions
+
+    return options_from(InformedOptions, args, {"solid_h_mm": "region_h_mm"})

@@ -32,7 +32,10 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
                    help="step cache for resuming (default: OUT/.cache)")
     s.add_argument("--mesh-cache", type=Path, default=None,
                    help="mesh cache directory (default: the mesher's)")
+    s.add_argument("--no-informed", action="store_true",
+                   help="skip the informed rod (its regions' static solves, cached)")
     opts.add_solid_command_options(s, certify=True, damping=True)
+    opts.add_informed_options(s)
     s.set_defaults(func=run)
 
 
@@ -47,7 +50,12 @@ def study_options(args: argparse.Namespace) -> StudyOptions:
     certify = opts.options_from(type(preset.certify), argparse.Namespace(**given),
                            {k: k for k in given}, **{k: v for k, v in vars(preset.certify).items()
                                                      if k not in given})
-    return replace(preset, certify=certify, method_checks=args.method_checks,
+    if args.no_informed and args.region_h_mm is not None:
+        raise ValueError("--region-h-mm sizes the informed rod's regions: it cannot be "
+                         "combined with --no-informed")
+    informed = None if args.no_informed else preset.informed if args.region_h_mm is None \
+        else opts.informed_options(args)
+    return replace(preset, certify=certify, method_checks=args.method_checks, informed=informed,
                    damping=opts.damping_options(args), max_memory_gb=args.max_memory_gb,
                    mesh_cache=None if args.mesh_cache is None else str(args.mesh_cache))
 

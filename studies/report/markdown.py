@@ -19,7 +19,8 @@ from chisel.studies.convergence.richardson import CONVERGED_REL, ConvergenceResu
 from chisel.studies.paper import PAPER, discrepancies, rel
 
 ROD_TITLES = {RodName.PAPER: "paper's 15-element rod", RodName.NOMINAL: "converged nominal rod",
-              RodName.SLICED: "sliced rod"}  #: the rods as the report names them
+              RodName.SLICED: "sliced rod",
+              RodName.INFORMED: "informed rod"}  #: the rods as the report names them
 
 
 def _missing(value: Any) -> bool:
@@ -76,13 +77,22 @@ def _findings(r: Any) -> list[str]:
                f"{pct(abs(sliced.gap(RodName.SLICED)), 2, signed=False)} of 3D (mode "
                f"{sliced.mode}): what a rod cannot see (lateral inertia, the clamp, the stress "
                "flow round the steps).")
+    informed = c.worst(RodName.INFORMED)
+    if informed is not None:
+        bars = [a.gap_error(RodName.INFORMED) for a in c.axial]
+        bar = ("" if None in bars else
+               f"; the 3D bars are at most {pct(max(bars), 3, signed=False)}")
+        out.append(f"- The informed rod (the sliced rod with lateral inertia and the static "
+                   f"compliance of {len(c.informed.regions)} regions, nothing fitted to 3D) is "
+                   f"within {pct(abs(informed.gap(RodName.INFORMED)), 3, signed=False)} of 3D "
+                   f"(mode {informed.mode}{bar}).")
     split = c.gap_split()
-    if split is not None:
-        worst = max(c.axial, key=lambda a: abs(a.gap(RodName.PAPER)))
+    worst = c.worst(RodName.PAPER)
+    if split is not None and worst is not None:
         k = worst.mode - 1
-        parts = ", ".join(f"{t.what} {pct(t.rel[k], 2)}" for t in split)
+        parts = ", ".join(f"{t.name} {pct(t.rel[k], 2)}" for t in split)
         out.append(f"- The paper's 15-element rod is {pct(worst.gap(RodName.PAPER), 2)} off 3D "
-                   f"on mode {worst.mode}. Step by step: {parts}.")
+                   f"on mode {worst.mode}. Term by term: {parts}.")
     if c.areas is not None:
         a = c.areas
         big = max(a.effects, key=lambda e: abs(e.rel_change[0]))
@@ -172,6 +182,7 @@ def _why_section(r: Any) -> list[str]:
            table(["mode", f"{conv.level_labels[0]} [Hz]", "converged [Hz]", "error",
                   "converged at"], disc), f"![1D convergence]({r.figures.convergence_1d})"]
     c = r.compare
+    out += _split_lines(c)
     if c.areas is not None:
         a = c.areas
         modes = [f"mode {k + 1}" for k in range(len(a.f1d_nominal_hz))]
@@ -194,6 +205,28 @@ def _why_section(r: Any) -> list[str]:
                 "increment over the simpler solid):",
                 table(["solid", *[f"3D/1D − 1, mode {k + 1}" for k in range(n)],
                        *[f"increment, mode {k + 1}" for k in range(n)]], rows)]
+    return out
+
+
+def _split_lines(c: Any) -> list[str]:
+    """The gap term by term (one table), and the informed rod's regions."""
+    split = c.gap_split()
+    if split is None:
+        return []
+    modes = [f"mode {a.mode}" for a in c.axial]
+    out = [f"**The gap term by term** (from the {ROD_TITLES[c.split_start]} to 3D: each term's "
+           "change of frequency; 1 + gap is the product of 1 + each):",
+           table(["term", *modes, "what"],
+                 [[t.name, *[pct(x, 3) for x in t.rel], t.what] for t in split])]
+    if c.informed is not None:
+        d = c.informed
+        rows = [[x.region.name, f"{num(1e3 * x.region.z_lo, 1)}–{num(1e3 * x.region.z_hi, 1)}",
+                 x.method, num(x.sliding.total, 4),
+                 "" if x.clamped is None else num(x.clamped.total, 4)] for x in d.regions]
+        out += [f"The informed rod's regions (static solves, E-normalised compliance E·C; one "
+                f"design with them cached takes {num(1e3 * d.seconds_per_design, 1)} ms):",
+                table(["region", "z [mm]", "solve", "E·C sliding [1/m]", "E·C clamped [1/m]"],
+                      rows)]
     return out
 
 

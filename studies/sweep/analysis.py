@@ -9,11 +9,14 @@ Sensitivity (SALib, in the unit cube of the design, 95 % bootstrap intervals):
   sample (``SALib.analyze.rbd_fast``; Tarantola et al. 2006), failed cases dropped;
 * ``grid``: no indices (a grid is not a random sample); the plots and the map remain.
 
-Outputs: every model's frequencies f15_hz_k, f1d_hz_k and, when every case ran 3D, f3d_hz_k
-and the gaps gap15_rel_k = f_15/f_3D − 1 and gap1d_rel_k = f_conv/f_3D − 1.
+Outputs: every model's frequencies f15_hz_k, f1d_hz_k (and f_informed_hz_k with the informed
+rod) and, when every case ran 3D, f3d_hz_k and the gaps gap15_rel_k = f_15/f_3D − 1,
+gap1d_rel_k = f_conv/f_3D − 1 (and gap_informed_rel_k = f_informed/f_3D − 1).
 
-"Good enough": a case is good for mode k when |f_15/f_ref − 1| ≤ threshold, with f_ref the 3D
-frequency where the case ran 3D (else the converged rod's).
+"Good enough": a case is good for mode k when |f_rod/f_ref − 1| ≤ threshold, for the paper's
+15-element rod and (when the sweep ran it) the informed rod, side by side; f_ref is the 3D
+frequency where the cases ran 3D, else the informed rod's (for the paper's rod), else the
+converged rod's.
 """
 
 from __future__ import annotations
@@ -73,8 +76,11 @@ def outputs(spec: SweepSpec, results: Sequence[CaseResult]) -> list[tuple[str, i
     """The (field, mode) pairs to analyse: 1D always, 3D fields if every ok case has them."""
     names = ["f15_hz", "f1d_hz"]
     ok = [r for r in results if r.status == "ok"]
+    informed = bool(ok) and all(r.f_informed_hz for r in ok)
+    if informed:
+        names.append("f_informed_hz")
     if ok and all(r.f3d_hz for r in ok):
-        names += ["f3d_hz", "gap15_rel", "gap1d_rel"]
+        names += ["f3d_hz", "gap15_rel", "gap1d_rel"] + (["gap_informed_rel"] if informed else [])
     return [(n, k) for n in names for k in range(spec.n_axial)]
 
 
@@ -133,23 +139,45 @@ def indices_of(spec: SweepSpec, x: NDArray[np.float64], y: NDArray[np.float64],
     return None
 
 
-def rod_error(results: Sequence[CaseResult], k: int) -> tuple[NDArray[np.float64], str]:
-    """|f_15/f_ref − 1| of mode ``k`` per case, and the reference (``3d`` or ``converged``)."""
-    three = column(results, "f3d_hz", k)
-    if np.isfinite(three).any():
-        return np.abs(column(results, "f15_hz", k) / three - 1), "3d"
-    return np.abs(column(results, "f15_hz", k) / column(results, "f1d_hz", k) - 1), "converged"
+#: The rods of the good-enough map: (column of :class:`CaseResult`, name in the summary)
+MAP_RODS = (("f15_hz", "paper"), ("f_informed_hz", "informed"))
+
+
+def map_rods(results: Sequence[CaseResult]) -> list[tuple[str, str]]:
+    """The rods of :data:`MAP_RODS` some case has, and which have a reference."""
+    out = [MAP_RODS[0]]
+    three = any(r.f3d_hz for r in results if r.status == "ok")
+    if three and any(r.f_informed_hz for r in results if r.status == "ok"):
+        out.append(MAP_RODS[1])
+    return out
+
+
+def rod_error(results: Sequence[CaseResult], k: int, rod: str = "f15_hz"
+              ) -> tuple[NDArray[np.float64], str]:
+    """|f_rod/f_ref − 1| of mode ``k`` per case, and the reference: ``3d``, else (for the
+    paper's rod) ``informed``, else ``converged``."""
+    f = column(results, rod, k)
+    for field_, name in (("f3d_hz", "3d"), ("f_informed_hz", "informed")):
+        if field_ == rod:
+            continue
+        ref = column(results, field_, k)
+        if np.isfinite(ref).any():
+            return np.abs(f / ref - 1), name
+    return np.abs(f / column(results, "f1d_hz", k) - 1), "converged"
 
 
 def good_enough(spec: SweepSpec, results: Sequence[CaseResult]) -> list[dict[str, Any]]:
-    """Per mode: the reference, cases compared, and the share within ``spec.threshold``."""
+    """Per rod (:func:`map_rods`) and mode: the reference, cases compared, and the share
+    within ``spec.threshold``."""
     rows = []
-    for k in range(spec.n_axial):
-        err, ref = rod_error(results, k)
-        valid = np.isfinite(err)
-        rows.append({"mode": k + 1, "reference": ref, "cases": int(valid.sum()),
-                     "good_share": float(np.mean(err[valid] <= spec.threshold))
-                     if valid.any() else None,
-                     "max_error": float(err[valid].max()) if valid.any() else None,
-                     "min_error": float(err[valid].min()) if valid.any() else None})
+    for column_name, rod in map_rods(results):
+        for k in range(spec.n_axial):
+            err, ref = rod_error(results, k, column_name)
+            valid = np.isfinite(err)
+            rows.append({"rod": rod, "mode": k + 1, "reference": ref,
+                         "cases": int(valid.sum()),
+                         "good_share": float(np.mean(err[valid] <= spec.threshold))
+                         if valid.any() else None,
+                         "max_error": float(err[valid].max()) if valid.any() else None,
+                         "min_error": float(err[valid].min()) if valid.any() else None})
     return rows

@@ -7,10 +7,14 @@ For chisel ``p`` and solid ``kind`` the case computes
   :data:`chisel.fem1d.FINE_ELEMENT_LENGTH`), each with its first ``n_axial`` frequencies, by
   :func:`chisel.fem1d.rod_modes`;
 * the mass ρ ∫A(z) dz of the solid's nominal area law;
+* with the informed rod, its first ``n_axial`` frequencies
+  (:func:`chisel.studies.informed.informed_hz`: the solid's slices and its regions'
+  compliances from their caches, computed on a miss);
 * with 3D, the first ``n_axial`` axial frequencies certified on graded curved P2 levels
   (:func:`chisel.studies.convergence.certified.certify_axial`, from ``h_mm`` until every error
   bar is below ``rtol``; the inertia count proving no mode was missed on each level), their
-  error bars, the gaps f_15 / f_3D − 1 and f_conv / f_3D − 1, and each axial mode's nearest
+  error bars, the gaps f_15 / f_3D − 1, f_conv / f_3D − 1 (and f_informed / f_3D − 1), and
+  each axial mode's nearest
   non-axial neighbour on the finest level (kind, frequency and gap f_nb / f_ax − 1);
 * the damping ratios ξ = α/2ω + βω/2 of every model's axial modes under the given Rayleigh law
   (:class:`chisel.damping.RayleighCoefficients`).
@@ -27,7 +31,7 @@ import os
 import socket
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field, fields
+from dataclasses import asdict, dataclass, field, fields
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -35,6 +39,7 @@ from chisel.damping import RayleighCoefficients
 from chisel.fem1d import Rod, rod_modes
 from chisel.fem1d.rods import nominal_rod, paper_rod
 from chisel.geometry import ChiselParams, variant_profile
+from chisel.studies.informed import InformedOptions
 from chisel.studies.steps import step_key
 
 if TYPE_CHECKING:
@@ -43,7 +48,7 @@ if TYPE_CHECKING:
 UNDAMPED = RayleighCoefficients(0.0, 0.0)  #: α = β = 0
 #: Modules whose source a case result depends on (part of its key).
 CODE = ("chisel.geometry", "chisel.fem1d", "chisel.fem3d", "chisel.damping",
-        "chisel.studies.sweep.case")
+        "chisel.studies.informed", "chisel.studies.sweep.case")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -56,6 +61,8 @@ class CaseOptions:
     rtol: float = 1e-2  #: 3D: the certified sequence's request [-]
     damping: RayleighCoefficients = UNDAMPED  #: the Rayleigh law for the damping ratios
     cache_dir: str | None = None  #: mesh cache (default: ``$CHISEL_CACHE``); not in the key
+    run_informed: bool = False  #: also the informed rod
+    informed: InformedOptions = field(default_factory=InformedOptions)  #: its region solves
 
     def key_inputs(self) -> dict[str, Any]:
         """The options that change the result."""
@@ -63,6 +70,8 @@ class CaseOptions:
                "damping": [self.damping.alpha, self.damping.beta]}
         if self.run_3d:
             out.update(h_mm=self.h_mm, rtol=self.rtol)
+        if self.run_informed:
+            out.update(informed=asdict(self.informed))
         return out
 
 
@@ -77,7 +86,8 @@ def case_key(params: Mapping[str, Any], kind: str, options: CaseOptions, *,
 
 
 _VECTORS = ("f15_hz", "f1d_hz", "xi_15", "xi_1d", "f3d_hz", "f3d_error_hz", "gap15_rel",
-            "gap1d_rel", "xi_3d", "neighbour_hz", "neighbour_gap_rel")
+            "gap1d_rel", "xi_3d", "neighbour_hz", "neighbour_gap_rel", "f_informed_hz",
+            "xi_informed", "gap_informed_rel")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -106,6 +116,9 @@ class CaseResult:
     neighbour_kind: tuple[str, ...] = ()  #: nearest non-axial 3D mode's kind, per axial mode
     neighbour_hz: tuple[float, ...] = ()  #: its frequency
     neighbour_gap_rel: tuple[float, ...] = ()  #: f_nb / f_ax − 1
+    f_informed_hz: tuple[float, ...] = ()  #: the informed rod (empty: not run)
+    xi_informed: tuple[float, ...] = ()  #: Rayleigh ξ of its modes
+    gap_informed_rel: tuple[float, ...] = ()  #: f_informed / f_3D − 1
     info: Mapping[str, Any] = field(default_factory=dict)  #: 3D timings
 
     def to_dict(self) -> dict[str, Any]:
@@ -186,11 +199,20 @@ def compute_case(p: ChiselParams, kind: str, options: CaseOptions) -> dict[str, 
         "mass_kg": p.density_kg_m3 * variant_profile(p, kind).volume(),
         "f15_hz": f15, "f1d_hz": f1d, "xi_15": law.damping_ratios(2 * math.pi * f15),
         "xi_1d": law.damping_ratios(2 * math.pi * f1d)}
+    if options.run_informed:
+        from chisel.geometry.source import parametric_source
+        from chisel.studies.informed import informed_hz
+
+        fi = informed_hz(parametric_source(p, kind), n_modes=options.n_axial,
+                         options=options.informed, cache_dir=options.cache_dir)
+        out |= {"f_informed_hz": fi, "xi_informed": law.damping_ratios(2 * math.pi * fi)}
     if options.run_3d:
         three = solve_3d(p, kind, options, f1d)
         f3 = three["f3d_hz"]
         three |= {"gap15_rel": f15 / f3 - 1, "gap1d_rel": f1d / f3 - 1,
                   "xi_3d": law.damping_ratios(2 * math.pi * f3)}
+        if options.run_informed:
+            three["gap_informed_rel"] = np.asarray(out["f_informed_hz"]) / f3 - 1
         out |= three
     return {k: tuple(float(x) for x in v) if isinstance(v, np.ndarray) else v
             for k, v in out.items()}

@@ -3,7 +3,9 @@
 * :func:`frequency_figure`: every model's axial frequencies against each swept parameter;
 * :func:`map_figure`: the 15-element rod's error |f_15/f_ref − 1| over two parameters, one
   panel per axial mode, with the ``threshold`` contour ("where the paper's rod is good
-  enough"); the reference is 3D where the cases ran it, else the converged rod.
+  enough"); the reference is 3D where the cases ran it, else the informed rod, else the
+  converged rod. With the informed rod and 3D, a second row beside it: the informed rod's
+  error against 3D, on the same colour scale.
 """
 
 from __future__ import annotations
@@ -15,13 +17,14 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
-from chisel.studies.sweep.analysis import column, rod_error
+from chisel.studies.sweep.analysis import column, map_rods, rod_error
 from chisel.studies.sweep.case import CaseResult
 from chisel.studies.sweep.spec import CATEGORICAL, SweepSpec
 from matplotlib.figure import Figure
 
 _MODELS = (("f15_hz", "15-element rod", "x"), ("f1d_hz", "converged rod", "."),
-           ("f3d_hz", "3D", "s"))
+           ("f_informed_hz", "informed rod", "+"), ("f3d_hz", "3D", "s"))
+_ROD_TITLES = {"paper": "paper's 15-element rod", "informed": "informed rod"}
 
 
 def _values(results: Sequence[CaseResult], name: str) -> np.ndarray:
@@ -61,36 +64,51 @@ def frequency_figure(spec: SweepSpec, results: Sequence[CaseResult]) -> Figure:
 
 
 def map_figure(spec: SweepSpec, results: Sequence[CaseResult]) -> Figure | None:
-    """The good-enough map over ``spec.map_axes`` (None without two axes or enough cases)."""
+    """The good-enough map over ``spec.map_axes``, a row per rod of
+    :func:`~chisel.studies.sweep.analysis.map_rods` (None without two axes or enough cases)."""
     if spec.map_axes is None:
         return None
     xa, ya = spec.map_axes
     x, y = _values(results, xa), _values(results, ya)
-    fig, axes = plt.subplots(1, spec.n_axial, figsize=(3.6 * spec.n_axial, 3.6),
+    rods = map_rods(results)
+    fig, axes = plt.subplots(len(rods), spec.n_axial, figsize=(3.6 * spec.n_axial,
+                                                                3.6 * len(rods)),
                              squeeze=False, sharey=True)
+    errors = {(r, k): rod_error(results, k, c) for c, r in rods for k in range(spec.n_axial)}
+    top = [100 * np.nanmax(e) for e, _ in errors.values() if np.isfinite(e).any()]
     drawn = False
-    for k, ax in enumerate(axes[0]):
-        err, ref = rod_error(results, k)
-        ok = np.isfinite(err)
-        if ok.sum() < 3 or np.ptp(x[ok]) == 0 or np.ptp(y[ok]) == 0:
-            ax.set_visible(False)
-            continue
-        pct = 100 * err[ok]
-        filled = ax.tricontourf(x[ok], y[ok], pct, levels=12, cmap="viridis")
-        fig.colorbar(filled, ax=ax, label=f"|f15 / f{ref} − 1| [%]", shrink=0.85)
-        if pct.min() < 100 * spec.threshold < pct.max():
-            lines = ax.tricontour(x[ok], y[ok], pct, levels=[100 * spec.threshold],
-                                  colors="w", linewidths=1.5)
-            ax.clabel(lines, fmt=lambda v: f"{v:g} %", fontsize=8)
-        ax.plot(x[ok], y[ok], "k.", ms=2)
-        ax.set_title(f"mode {k + 1}", fontsize=9)
-        ax.set_xlabel(xa)
-        drawn = True
-    axes[0, 0].set_ylabel(ya)
-    fig.suptitle(f"Where the paper's 15-element rod is within {100 * spec.threshold:g} %",
-                 fontsize=10)
+    for row, (_, rod) in enumerate(rods):
+        for k, ax in enumerate(axes[row]):
+            err, ref = errors[(rod, k)]
+            drawn |= _panel(fig, ax, x, y, err, ref, rod, spec.threshold,
+                            vmax=max(top) if top else None)
+            ax.set_title(f"{_ROD_TITLES[rod]}, mode {k + 1}", fontsize=9)
+            ax.set_xlabel(xa)
+        axes[row, 0].set_ylabel(ya)
+    fig.suptitle(f"Where each rod is within {100 * spec.threshold:g} %", fontsize=10)
     fig.tight_layout()
     if not drawn:
         plt.close(fig)
         return None
     return fig
+
+
+def _panel(fig: Figure, ax: object, x: np.ndarray, y: np.ndarray, err: np.ndarray, ref: str,
+           rod: str, threshold: float, *, vmax: float | None) -> bool:
+    """One mode's map of ``err`` [-] on ``ax`` with the ``threshold`` contour; False (panel
+    hidden) with too few cases."""
+    ok = np.isfinite(err)
+    if ok.sum() < 3 or np.ptp(x[ok]) == 0 or np.ptp(y[ok]) == 0:
+        ax.set_visible(False)
+        return False
+    pct = 100 * err[ok]
+    levels = np.linspace(0.0, vmax, 13) if vmax and vmax > 0 else 12
+    filled = ax.tricontourf(x[ok], y[ok], pct, levels=levels, cmap="viridis", extend="max")
+    label = "f15" if rod == "paper" else "f_informed"
+    fig.colorbar(filled, ax=ax, label=f"|{label} / f_{ref} − 1| [%]", shrink=0.85)
+    if pct.min() < 100 * threshold < pct.max():
+        lines = ax.tricontour(x[ok], y[ok], pct, levels=[100 * threshold], colors="w",
+                              linewidths=1.5)
+        ax.clabel(lines, fmt=lambda v: f"{v:g} %", fontsize=8)
+    ax.plot(x[ok], y[ok], "k.", ms=2)
+    return True

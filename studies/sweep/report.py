@@ -105,15 +105,17 @@ def markdown(data: dict[str, Any]) -> str:
              f"computed and {c['loaded']} from the cache in {data['seconds']:.1f} s on "
              f"{data['worker_threads']} worker thread(s). Table: `{Path(data['table']).name}`.",
              "", "## Sensitivity (95 % intervals)", "", sensitivity_table(data["sensitivity"]),
-             "## Where the paper's 15-element rod is good enough", "",
-             f"Share of cases with |f15 / f_ref − 1| ≤ {100 * data['good_enough']['threshold']:g}"
-             " %:", "", "| mode | reference | cases | share | error range |",
-             "| --- | --- | --- | --- | --- |"]
+             "## Where the paper's 15-element rod (and the informed rod) is good enough", "",
+             f"Share of cases with |f_rod / f_ref − 1| ≤ "
+             f"{100 * data['good_enough']['threshold']:g} %:", "",
+             "| rod | mode | reference | cases | share | error range |",
+             "| --- | --- | --- | --- | --- | --- |"]
     for m in data["good_enough"]["modes"]:
         share = "n/a" if m["good_share"] is None else f"{100 * m['good_share']:.0f} %"
         span = "n/a" if m["max_error"] is None else \
             f"{100 * m['min_error']:.2f}–{100 * m['max_error']:.2f} %"
-        lines.append(f"| {m['mode']} | {m['reference']} | {m['cases']} | {share} | {span} |")
+        lines.append(f"| {m['rod']} | {m['mode']} | {m['reference']} | {m['cases']} | {share} "
+                     f"| {span} |")
     lines.append("")
     for f in data["figures"]:
         lines += [f"![{Path(f).stem}]({Path(f).name})", ""]

@@ -88,7 +88,8 @@ def case_options(spec: SweepSpec, run: RunOptions, index: int) -> CaseOptions:
     """The options of case ``index``: 3D only if the spec asks for it on that case."""
     run_3d = spec.with_3d and (spec.cases_3d is None or index < spec.cases_3d)
     return CaseOptions(n_axial=spec.n_axial, run_3d=run_3d, h_mm=spec.h_mm, rtol=spec.rtol,
-                       damping=spec.damping, cache_dir=run.cache_dir)
+                       damping=spec.damping, cache_dir=run.cache_dir,
+                       run_informed=spec.with_informed, informed=spec.informed)
 
 
 def case_payloads(spec: SweepSpec, base: ChiselParams) -> list[dict[str, Any]]:

@@ -6,8 +6,9 @@ Everything is checked here, before any case runs, and every refusal names the ke
     design = "grid"        # grid | lhs | sobol
     samples = 64           # lhs / sobol only (sobol: a power of 2, the Saltelli base size)
     seed = 1
-    models = ["1d", "3d"]  # "3d" optional
+    models = ["1d", "3d"]  # "1d" and/or "informed"; "3d" optional
     h_mm = 12.0            # 3D: coarsest certified level [mm]; rtol = 0.01; n_axial = 4
+    region_h_mm = 2.12     # informed: slab mesh of a non-round region [mm]
     [sweep.parameters]
     ram_length_mm = [120.0, 140.0, 160.0]            # grid: the values
     tip_length_mm = { min = 20.0, max = 40.0 }       # lhs / sobol: the range
@@ -22,13 +23,19 @@ Everything is checked here, before any case runs, and every refusal names the ke
 Parameters are any :class:`~chisel.geometry.ChiselParams` field (material and clamp length
 included) and ``kind``; each value or range end is checked against the field's own range.
 The unswept fields come from the base chisel (``--config`` / ``--set``).
+
+Models: ``1d`` is the paper's 15-element rod and the converged rod of the solid's nominal
+area law (milliseconds a case); ``informed`` adds the informed rod
+(:mod:`chisel.studies.informed`: the solid built and sliced, its regions' compliances solved
+once and cached, then milliseconds a case), with the paper's and the converged rod beside it;
+``3d`` the certified 3D solid.
 """
 
 from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from enum import StrEnum
 from pathlib import Path
 from typing import Any
@@ -36,6 +43,7 @@ from typing import Any
 from chisel.damping import RayleighCoefficients, rayleigh_coefficients
 from chisel.geometry import KINDS, ChiselParams
 from chisel.geometry.params import check_range
+from chisel.studies.informed import InformedOptions
 from chisel.studies.paper import PAPER
 
 
@@ -47,13 +55,13 @@ class Design(StrEnum):
     SOBOL = "sobol"  #: Saltelli's scheme on a scrambled Sobol' sequence (Sobol indices)
 
 
-MODELS = ("1d", "3d")  #: models a sweep can run
+MODELS = ("1d", "informed", "3d")  #: models a sweep can run
 CATEGORICAL = {"kind": KINDS}  #: parameters that take named levels, not numbers
 #: The default damping law: the paper's eq. 5.4 (α, β from ξ = 0.06 at the measured ω1*, ω2*).
 PAPER_LAW = RayleighCoefficients(PAPER["measured"]["alpha"], PAPER["measured"]["beta"])
 _FIELDS = {f.name: f for f in fields(ChiselParams)}
 _SWEEP_KEYS = {"design", "samples", "seed", "models", "h_mm", "rtol", "n_axial", "cases_3d",
-               "parameters", "damping", "analysis"}
+               "parameters", "damping", "analysis", "region_h_mm"}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -91,6 +99,8 @@ class SweepSpec:
     damping: RayleighCoefficients = PAPER_LAW  #: the law for the damping ratios
     map_axes: tuple[str, str] | None = None  #: the good-enough map's axes
     threshold: float = 0.01  #: the map's contour level on |f_15 / f_3D − 1| [-]
+    #: informed: its region solves
+    informed: InformedOptions = field(default_factory=InformedOptions)
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -102,6 +112,11 @@ class SweepSpec:
         """True if the sweep runs the 3D model on some cases."""
         return "3d" in self.models and self.cases_3d != 0
 
+    @property
+    def with_informed(self) -> bool:
+        """True if the sweep runs the informed rod on every case."""
+        return "informed" in self.models
+
     def to_dict(self) -> dict[str, Any]:
         """The spec as JSON data (for summary.json)."""
         return {"design": str(self.design), "samples": self.samples, "seed": self.seed,
@@ -109,7 +124,8 @@ class SweepSpec:
                 "n_axial": self.n_axial, "cases_3d": self.cases_3d,
                 "parameters": {a.name: a.to_dict() for a in self.axes},
                 "damping": {"alpha": self.damping.alpha, "beta": self.damping.beta},
-                "map": list(self.map_axes or ()), "threshold": self.threshold}
+                "map": list(self.map_axes or ()), "threshold": self.threshold,
+                "region_h_mm": self.informed.solid_h_mm}
 
 
 def load_spec(path: str | Path) -> SweepSpec:
@@ -148,7 +164,8 @@ def parse_spec(data: dict[str, Any]) -> SweepSpec:
         n_axial=_int(sweep, "n_axial", 4, lo=1), cases_3d=_cases_3d(sweep),
         damping=_damping(_table(sweep, "damping")),
         map_axes=_map_axes(analysis.get("map"), axes),
-        threshold=_positive(analysis, "threshold", 0.01, where="sweep.analysis"))
+        threshold=_positive(analysis, "threshold", 0.01, where="sweep.analysis"),
+        informed=_informed(sweep))
 
 
 def _no_unknown(table: dict[str, Any], allowed: set[str], where: str) -> None:
@@ -248,9 +265,21 @@ def _in_range(key: str, name: str, value: Any) -> None:
 
 
 def _models(value: Any) -> tuple[str, ...]:
-    if not isinstance(value, list) or "1d" not in value or any(m not in MODELS for m in value):
-        raise ValueError(f"sweep.models must list '1d' and optionally '3d', got {value!r}")
+    if not isinstance(value, list) or not {"1d", "informed"} & set(value) \
+            or any(m not in MODELS for m in value):
+        raise ValueError(f"sweep.models must list '1d' and/or 'informed', and optionally "
+                         f"'3d', got {value!r}")
     return tuple(m for m in MODELS if m in value)
+
+
+def _informed(sweep: dict[str, Any]) -> InformedOptions:
+    if "region_h_mm" not in sweep:
+        return InformedOptions()
+    value = _positive(sweep, "region_h_mm", 1.0)
+    try:
+        return InformedOptions(solid_h_mm=value)
+    except ValueError as err:
+        raise ValueError(f"sweep.{str(err).replace('solid_h_mm', 'region_h_mm')}") from None
 
 
 def _int(table: dict[str, Any], name: str, default: int, *, lo: int) -> int:

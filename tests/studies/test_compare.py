@@ -17,8 +17,10 @@ from chisel.studies.compare import CompareOptions, compare, rod_shapes_at
 from chisel.studies.comparison import RodName
 from chisel.studies.convergence.certified import CertifyOptions
 from chisel.studies.numerics import mac, mac_matrix
+from chisel.studies.study import QUICK_INFORMED
 
-#: the cheapest certified sequence that still gives every axial mode a bar (the quick study's)
+#: the cheapest certified sequence that still gives every axial mode a bar (the quick study's;
+#: its informed rod too, QUICK_INFORMED, so the run solves the drawing's regions once)
 COARSE = CertifyOptions(rtol=1e-2, h0_mm=12.0)
 
 
@@ -67,7 +69,8 @@ def compared(drawing_source, shared_mesh_cache):
     """The drawing's rods against its coarse certified 3D solid (the quick study's levels,
     meshed once for the run)."""
     return compare(drawing_source, CompareOptions(certify=COARSE, budget=False,
-                                                  mesh_cache=str(shared_mesh_cache)))
+                                                  mesh_cache=str(shared_mesh_cache),
+                                                  informed=QUICK_INFORMED))
 
 
 @pytest.mark.slow

@@ -296,7 +296,7 @@ def test_cli_modes_3d_and_compare_on_the_same_step_chisel(cad_study, mesh_cache,
     assert modes["source"]["step"]["file"] == str(out / "other.step")
     assert modes["mesh"]["dofs"] == compare["mesh"]["dofs"]
     assert main(["compare", *step, "--no-certify", "--h-mm", h, "--n-axial", "2",
-                 "--json"]) == 0
+                 "--json", "--no-informed"]) == 0
     again = json.loads(capsys.readouterr().out)
     assert [r["f3d_hz"] for r in again["axial"]] == pytest.approx(study_f3, rel=1e-9)
     assert again["rods"]["sliced"] == compare["rods"]["sliced"]

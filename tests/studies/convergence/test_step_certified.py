@@ -35,7 +35,7 @@ def step_dir(tmp_path_factory):
 def test_compare_and_modes_certify_a_step_chisel_against_its_sliced_rod(
         step_dir, monkeypatch, capsys):
     monkeypatch.chdir(step_dir)
-    assert main(["compare", *CERTIFY, "--json"]) == 0
+    assert main(["compare", *CERTIFY, "--json", "--no-informed"]) == 0
     data = json.loads(capsys.readouterr().out)
     f, (row,) = data["certified"], data["axial"]
     assert len(f["levels"]) == 3 and f["converged"] and f["rtol"] == 1e-2
@@ -81,7 +81,8 @@ def _schema(a, b, where="") -> None:
 def test_compare_json_has_one_schema_for_parametric_and_step_sources(step_dir, monkeypatch,
                                                                       capsys):
     monkeypatch.chdir(step_dir)
-    cheap = ["--rtol", "1e-2", "--h0-mm", "12", "--n-axial", "1", "--no-budget", "--json"]
+    cheap = ["--rtol", "1e-2", "--h0-mm", "12", "--n-axial", "1", "--no-budget", "--json",
+             "--no-informed"]  # the informed rod's schema: tests/studies/cli/test_informed_cli.py
     assert main(["compare", "--kind", "nominal", *cheap]) == 0
     parametric = json.loads(capsys.readouterr().out)
     assert main(["compare", "--cad", "other.step", "--clamp-end", "max", *cheap]) == 0
