@@ -10,11 +10,15 @@ Every item runs in a fresh process and reports its own peak resident memory (``V
   certified level with a cached mesh does: assembly, inertia count, LDLᵀ, Lanczos, classify);
 * ``solve P1/P2 prism L``: the clamped square prism of the chisel's length refined L times.
 
+The solves run without OpenCascade loaded, so their model is :func:`solve_gb` with
+``occ=False``; a run that builds its solid adds :data:`~chisel.studies.memory.OCC_GB`
+(``occ``), which ``benchmarks/bench_study.py`` measures on whole runs.
+
 For each item the model's estimate is printed beside the measurement and their ratio; the
 model is good where every ratio of the levels the study runs is within 1 ± 0.25. The graded
 meshes' DOFs are printed against :func:`chisel.geometry.mesh.estimate_graded_dofs` as well.
 
-Run: ``.venv/bin/python benchmarks/bench_memory.py [--cache DIR] [--json FILE]`` (about 6 min
+Run: ``.venv/bin/python benchmarks/bench_memory.py [--cache DIR] [--json FILE]`` (about 10 min
 on 2 cores; the first run builds the graded meshes into ``DIR``).
 """
 
@@ -104,27 +108,26 @@ def _prepare_child(h_mm: float, cache: str) -> dict:
 
 def _rows(cache: str) -> list[dict]:
     from chisel.geometry.mesh import estimate_graded_dofs
-    from chisel.studies.memory import OCC_GB, meshing_gb, solve_gb
+    from chisel.studies.memory import BASE_GB, OCC_GB, meshing_gb, solve_gb
 
     source = _source()
-    rows = [{"item": "libraries", **spawn(HERE, "libraries", "0", cache), "model_gb": None},
-            {"item": "occ", **spawn(HERE, "occ", "0", cache), "model_gb": OCC_GB}]
-    for h in GRADED_H_MM[:3]:
+    rows = [{"item": "libraries", **spawn(HERE, "libraries", "0", cache), "model_gb": BASE_GB},
+            {"item": "occ", **spawn(HERE, "occ", "0", cache), "model_gb": BASE_GB + OCC_GB}]
+    for h in GRADED_H_MM:
         r = spawn(HERE, "mesh-gmsh", str(h), cache)
-        rows.append({"item": f"mesh gmsh {h:.3g}", **r,
-                     "model_gb": meshing_gb(r["nodes"], "gmsh")})
+        rows.append({"item": f"mesh gmsh {h:.3g}", **r, "model_gb": meshing_gb(r["nodes"])})
     for h in PYTETWILD_H_MM:
         r = spawn(HERE, "mesh-pytetwild", str(h), cache)
-        rows.append({"item": f"mesh pytetwild {h:.3g}", **r,
-                     "model_gb": meshing_gb(r["nodes"], "pytetwild")})
+        rows.append({"item": f"mesh pytetwild {h:.3g}", **r, "model_gb": meshing_gb(r["nodes"])})
     for h in GRADED_H_MM:
         r = spawn(HERE, "solve-graded", str(h), cache)
-        rows.append({"item": f"solve P2 graded {h:.3g}", **r, "model_gb": solve_gb(r["dofs"], 2),
+        rows.append({"item": f"solve P2 graded {h:.3g}", **r,
+                     "model_gb": solve_gb(r["dofs"], 2, occ=False),
                      "estimated_dofs": estimate_graded_dofs(source, h_mm=h)})
     for order, level in PRISM_CASES:
         r = spawn(HERE, "solve-prism", f"{order},{level}", cache)
         rows.append({"item": f"solve P{order} prism {level}", **r,
-                     "model_gb": solve_gb(r["dofs"], order)})
+                     "model_gb": solve_gb(r["dofs"], order, occ=False)})
     return rows
 
 

@@ -191,12 +191,31 @@ def face_areas_mm2(shape: Any, p: ChiselParams) -> dict[str, float]:
     return areas
 
 
+#: The last statement of every complete STEP file (ISO 10303-21)
+STEP_END = b"END-ISO-10303-21;"
+
+
 def export_step(shape: Any, path: str | Path) -> Path:
-    """Write ``shape`` as STEP (mm) to ``path``."""
+    """Write ``shape`` as STEP (mm) to ``path``.
+
+    Raises
+    ------
+    OSError
+        If the file written is not complete (OpenCascade's writer does not report a write
+        that a full disk or a file-size limit cut short).
+    """
+    import errno
+
     import cadquery as cq
 
+    path = Path(path)
     cq.exporters.export(cq.Workplane().add(shape), str(path), exportType="STEP")
-    return Path(path)
+    with path.open("rb") as f:
+        f.seek(max(0, path.stat().st_size - 4 * len(STEP_END)))
+        if STEP_END not in f.read():
+            raise OSError(errno.EFBIG, "STEP file cut short (disk full or a file-size limit?)",
+                          str(path))
+    return path
 
 
 def export_stl(shape: Any, path: str | Path, *, tolerance_mm: float = 0.01) -> Path:

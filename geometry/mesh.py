@@ -258,6 +258,22 @@ class MeshEstimate:
         return 3 * (self.nodes + self.edges) if order == 2 else 3 * self.nodes
 
 
+#: Free P2 DOFs per (volume / h^3) of the graded curved levels of the drawing chisel, measured
+#: at h = 6/√2^k mm (24471, 44769, 97350, 228k DOFs on 35517 mm^3); the fillets and the thin
+#: blade keep a fixed share, so the ratio falls with h. Other solids differ (the stepped
+#: cylinder's graded circles: 1.1–2.4× these), which the check after meshing catches.
+GRADED_P2_DENSITY = ((6.0 / 2**1.5, 61.3), (3.0, 74.0), (6.0 / 2**0.5, 96.3), (6.0, 148.8))
+
+
+def estimate_graded_dofs(source: SolidSource, *, h_mm: float) -> int:
+    """Free P2 DOFs of the graded curved mesh of ``source`` at ``h_mm``, unmeshed:
+    k(h) · V / h³, k from :data:`GRADED_P2_DENSITY` (linear between the measured sizes,
+    constant outside)."""
+    check_request(h_mm=h_mm, mesher="gmsh")
+    hs, ks = zip(*GRADED_P2_DENSITY, strict=True)
+    return int(float(np.interp(h_mm, hs, ks)) * source.volume_mm3 / h_mm**3)
+
+
 def estimate_mesh(source: SolidSource, *, h_mm: float) -> MeshEstimate:
     """Vertices, edges and tets of the pytetwild mesh of ``source`` at ``h_mm``, unmeshed.
 
@@ -273,6 +289,5 @@ def estimate_mesh(source: SolidSource, *, h_mm: float) -> MeshEstimate:
 
 
 __all__ = ["DEFAULT_H_MM", "MESHERS", "MeshError", "MeshEstimate", "MeshReport", "build_mesh",
-           "check_mesh", "check_request", "estimate_mesh", "mesh_report", "mesh_shape",
-           "mesh_solid",
-           "surface_triangles"]
+           "check_mesh", "check_request", "estimate_graded_dofs", "estimate_mesh", "mesh_report",
+           "mesh_shape", "mesh_solid", "surface_triangles"]

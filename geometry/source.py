@@ -22,6 +22,7 @@ so a source is cheap to build and to validate.
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass
 from enum import StrEnum
 from functools import cached_property
@@ -29,7 +30,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from chisel.geometry.params import MM, ChiselParams
-from chisel.geometry.sections import gauge_z
+from chisel.geometry.sections import chisel_sections, gauge_z
 from chisel.geometry.solids import CHISEL_KINDS, DEFAULT_KIND, check_kind
 
 if TYPE_CHECKING:
@@ -154,6 +155,33 @@ class SolidSource:
             return gauge_z(self.params) / MM
         below = self.params.gauge_from_impact_mm
         return self.length_mm / 2.0 if not below else self.length_mm - below
+
+    @property
+    def gauge_span_mm(self) -> tuple[float, float]:
+        """The heights a gauge foil may cover [mm]: a parametric solid's ram (its flats), a
+        STEP solid's whole length."""
+        if self.cad is not None:
+            return 0.0, self.length_mm
+        ram = next(s for s in chisel_sections(self.params) if s.name == "ram")
+        return ram.z_bottom / MM, ram.z_top / MM
+
+    @property
+    def radius_mm(self) -> float:
+        """An upper bound of the solid's distance from its axis [mm] (no meshing): the
+        parametric sections' circumradii (shank, rounded hexagon's corners), a STEP solid's
+        bounding box."""
+        if self.cad is not None:
+            box = self.cad.shape.BoundingBox()
+            return math.hypot(max(abs(box.xmin), abs(box.xmax)),
+                              max(abs(box.ymin), abs(box.ymax)))
+        p = self.params
+        return max(p.shank_diameter_mm / 2.0, p.ram_across_flats_mm / math.sqrt(3.0))
+
+    @property
+    def impact_radius_mm(self) -> float:
+        """An upper bound of the impact face's reach from the axis [mm]: the shank's radius
+        (a parametric solid's impact end), :attr:`radius_mm` on a STEP solid."""
+        return self.radius_mm if self.cad is not None else self.params.shank_diameter_mm / 2.0
 
     @property
     def gauge_mm(self) -> tuple[float, float, float]:

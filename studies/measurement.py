@@ -48,6 +48,8 @@ class Simulate3DOptions:
     gauge_angle_deg: float = 90.0  #: outward normal of the gauge's flat [deg] (+y flat)
     bridge: Bridge = Bridge.QUARTER  #: quarter or half bridge
     cache_dir: Path | None = None  #: mesh cache
+    #: refuse a mesh whose solve is estimated above this, after meshing [GB] (None: no check)
+    max_memory_gb: float | None = None
 
     def __post_init__(self) -> None:
         if not self.h_mm > 0:
@@ -61,6 +63,25 @@ class Simulate3DOptions:
             raise ValueError(f"--gauge-mm needs length and width > 0 mm, got {self.gauge_mm}")
         Bridge(self.bridge)
         self.impact()  # eccentricity and tilt checked here, before any meshing
+
+    def check_against(self, source: SolidSource) -> None:
+        """Refuse a blow or a foil that cannot lie on ``source``, before any meshing (against
+        the solid's envelope; the mesh's own faces are checked before the solve)."""
+        reach = source.impact_radius_mm
+        if self.eccentric_mm > reach:
+            raise ValueError(f"--eccentric-mm {self.eccentric_mm:g} lies outside the impact "
+                             f"face of {source.label} (it reaches at most {reach:.3g} mm from "
+                             "the axis)")
+        length, width = self.gauge_mm
+        lo, hi = source.gauge_span_mm
+        z = source.gauge_z_mm
+        if z - length / 2.0 < lo or z + length / 2.0 > hi:
+            raise ValueError(f"--gauge-mm {length:g} {width:g}: a {length:g} mm foil centred "
+                             f"at z = {z:.4g} mm leaves the gauge's flat of {source.label} "
+                             f"(z = {lo:.4g} to {hi:.4g} mm)")
+        if width > 2.0 * source.radius_mm:
+            raise ValueError(f"--gauge-mm {length:g} {width:g}: a {width:g} mm wide foil is "
+                             f"wider than {source.label} ({2 * source.radius_mm:.3g} mm at most)")
 
     def impact(self) -> Impact:
         """The blow these options describe (offset and tilt toward the gauge's flat)."""
@@ -200,11 +221,19 @@ class SolvedSolid:
 def solve_solid(source: SolidSource, options: Simulate3DOptions) -> SolvedSolid:
     """Mesh, assemble and solve every mode below the cutoff (2 × with the check)."""
     from chisel.fem3d import Material, assemble, classify_modes
-    from chisel.fem3d.response import modes_below
+    from chisel.fem3d.response import impact_load, modes_below
     from chisel.geometry.graded_mesh import graded_mesh
+    from chisel.studies.memory import check_graded_mesh
 
+    options.check_against(source)
     mesh = graded_mesh(source, h_mm=options.h_mm, cache_dir=options.cache_dir)
+    if options.max_memory_gb is not None:
+        check_graded_mesh(mesh, bound_gb=options.max_memory_gb,
+                          what=f"{source.label} at --h-mm {options.h_mm:g}",
+                          advice="raise --h-mm or --max-memory-gb")
     assembly = assemble(mesh, Material.from_params(source.params), order=2)
+    impact_load(assembly, options.impact())  # the blow and the foil on the mesh's own
+    bridge_vector(assembly.basis, options.gauge(source), options.bridge)  # faces, pre-solve
     top = options.cutoff_hz * (2.0 if options.check_cutoff else 1.0)
     modes = modes_below(assembly, top)
     return SolvedSolid(assembly=assembly, modes=modes, classes=classify_modes(modes),

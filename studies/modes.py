@@ -155,7 +155,8 @@ def solid_modes_result(source: SolidSource, options: ModesOptions, *,
     if options.mesh is None:
         check_source(source, h_mm=options.h_mm, order=2, bound_gb=max_memory_gb)
         level = single_level(source, h_mm=options.h_mm,
-                             options=CertifyOptions(n_axial=options.n_axial))
+                             options=CertifyOptions(n_axial=options.n_axial,
+                                                    max_memory_gb=max_memory_gb))
         return SolidModesResult(axial=level.axial, mesh=mesh_info(level.axial, options.h_mm),
                                 source=f"graded level of {source.label}", tet_mesh=level.mesh)
     mesh = read_vtu(options.mesh, units=options.mesh_units)

@@ -87,7 +87,7 @@ def _configure_logging(args: argparse.Namespace) -> None:
 
 
 #: OS errors that mean a machine or file-system fault (exit 1), not a bad path (exit 2).
-_INTERNAL_ERRNOS = (errno.ENOSPC, errno.EIO, errno.ENOMEM, errno.EDQUOT)
+_INTERNAL_ERRNOS = (errno.ENOSPC, errno.EIO, errno.ENOMEM, errno.EDQUOT, errno.EFBIG)
 EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 2, 1, 130  #: exit statuses besides 0
 EXIT_CLOSED_PIPE = 141  #: 128 + SIGPIPE, what a shell reports for a writer whose pipe closed
 

@@ -46,9 +46,11 @@ def run(args: argparse.Namespace, params: ChiselParams) -> int:
                          f"{args.bending}")
     source = opts.source_from(args, params)
     check_writable(args.out, option="--out", directory=True)
-    check_source(source, h_mm=args.h_mm, order=2, bound_gb=memory_bound(args.max_memory_gb))
+    bound = memory_bound(args.max_memory_gb)
+    check_source(source, h_mm=args.h_mm, order=2, bound_gb=bound)
     with command_progress(args):
-        level = single_level(source, h_mm=args.h_mm, options=CertifyOptions(n_axial=args.axial),
+        level = single_level(source, h_mm=args.h_mm,
+                             options=CertifyOptions(n_axial=args.axial, max_memory_gb=bound),
                              cache_dir=args.mesh_cache)
         renders = pick_modes(level.mesh, level.axial, n_axial=args.axial,
                              n_bending=args.bending)

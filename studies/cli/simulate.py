@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -139,8 +140,11 @@ def _run_3d(args: argparse.Namespace, source: SolidSource) -> dict[str, Any]:
 
     if args.elements is not None:
         raise ValueError("--elements sets the 1D rod: it needs --model 1d")
-    options, damping = _options_3d(args), opts.damping_options(args)
-    check_source(source, h_mm=options.h_mm, order=2, bound_gb=memory_bound(args.max_memory_gb))
+    bound = memory_bound(args.max_memory_gb)
+    options = replace(_options_3d(args), max_memory_gb=bound)
+    damping = opts.damping_options(args)
+    options.check_against(source)
+    check_source(source, h_mm=options.h_mm, order=2, bound_gb=bound)
     m = simulate_3d(source, options, damping)
     c, J = m.damping.coefficients, m.impact.impulse
     law = f"alpha = {c.alpha:.5g} 1/s, beta = {c.beta:.4g} s"

@@ -14,7 +14,7 @@ from chisel.studies.report.output import check_writable, dumps, output_lock
 from chisel.studies.sweep.run import RunOptions
 
 _OPTIONS = {"workers": "workers", "scheduler": "scheduler", "memory_limit_gb": "memory_limit_gb",
-            "chunk_size": "chunk_size", "cache_dir": "cache_dir"}
+            "chunk_size": "chunk_size", "cache_dir": "cache_dir", "max_memory_gb": "max_memory_gb"}
 
 
 def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
@@ -37,17 +37,19 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
                         "worker)")
     s.add_argument("--cache-dir", default=None,
                    help="mesh cache of the workers (default: $CHISEL_CACHE)")
+    opts.add_memory_option(s)
     s.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace, params: ChiselParams) -> int:
     """Validate the spec and options, run the sweep, write the report; print where it is."""
     from chisel.studies.sweep.report import summarise, write_report
-    from chisel.studies.sweep.run import run_sweep
+    from chisel.studies.sweep.run import check_size, run_sweep
     from chisel.studies.sweep.spec import load_spec
 
     spec = load_spec(args.spec)
     options = opts.options_from(RunOptions, args, _OPTIONS)
+    check_size(spec, options)
     check_writable(args.out, option="--out", directory=True)
     with output_lock(args.out), command_progress(args):
         result = run_sweep(spec, params, out=args.out, run=options)

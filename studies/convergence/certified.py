@@ -43,7 +43,7 @@ from chisel.geometry.graded_mesh import Grading
 from chisel.geometry.source import SolidSource
 from chisel.geometry.tetmesh import TetMesh
 from chisel.studies.convergence.richardson import extrapolated, observed_order
-from chisel.studies.memory import solve_gb
+from chisel.studies.memory import MemoryBoundError, check_graded_mesh, solve_gb
 from numpy.typing import NDArray
 
 log = logging.getLogger(__name__)
@@ -188,6 +188,9 @@ def _level(source: SolidSource, material: Material, h_mm: float, options: Certif
 
     start = time.perf_counter()
     mesh = graded_mesh(source, h_mm=h_mm, grading=options.grading, cache_dir=cache_dir)
+    check_graded_mesh(mesh, bound_gb=options.max_memory_gb,
+                      what=f"{source.label} at h = {h_mm:.3g} mm",
+                      advice="raise --h0-mm or --max-memory-gb")
     m = skfem_mesh(mesh)
     meshed = time.perf_counter()
     found = find_axial_modes(m, material, n_axial=options.n_axial, order=2,
@@ -247,7 +250,15 @@ def certify_axial(source: SolidSource, *, options: CertifyOptions = CertifyOptio
         # a level's modes, bases and mesh sit in reference cycles that Python's collector
         # (triggered by object counts, not bytes) has not freed when the next level peaks
         gc.collect()
-        level, finest = _level(source, material, h, options, estimates, cache_dir)
+        try:
+            level, finest = _level(source, material, h, options, estimates, cache_dir)
+        except MemoryBoundError as err:  # the mesh came out larger than predicted
+            if len(levels) < 3:
+                raise
+            reason = str(err)
+            finest = _level(source, material, levels[-1].h_mm, options,
+                            levels[-2].axial_hz, cache_dir)[1]  # the last level, solved again
+            break
         levels.append(level)
         log.info("level %d: h = %.3g mm, %d DOFs, axial %s Hz", len(levels), h,
                  level.dofs, np.round(level.axial_hz, 2).tolist())

@@ -38,7 +38,7 @@ from chisel.geometry.refine import mean_edge_mm, mesh_digest, predicted_dofs, re
 from chisel.geometry.source import SolidSource
 from chisel.geometry.tetmesh import TetMesh
 from chisel.studies.convergence.richardson import ConvergenceResult, analyse
-from chisel.studies.memory import SOLVE_BASE_GB, solve_gb
+from chisel.studies.memory import BASE_GB, solve_gb
 from chisel.studies.steps import StepCache, source_inputs
 from numpy.typing import NDArray
 
@@ -250,8 +250,8 @@ class Sweep3DOptions:
             raise ValueError(f"base_h_mm must hold sizes > 0 mm, got {self.base_h_mm}")
         if self.base_h_mm and 2 not in self.orders:
             raise ValueError("the geometry sweep (base_h_mm) needs order 2 in orders")
-        if not self.max_memory_gb > SOLVE_BASE_GB:
-            raise ValueError(f"max_memory_gb must be > {SOLVE_BASE_GB} GB, got "
+        if not self.max_memory_gb > BASE_GB:
+            raise ValueError(f"max_memory_gb must be > {BASE_GB} GB, got "
                              f"{self.max_memory_gb}")
 
     def levels_of(self, order: int) -> int:

@@ -47,6 +47,11 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     try:
         yield Path(tmp)
         os.replace(tmp, path)
+    except OSError as err:
+        if err.filename is not None:
+            raise
+        # a writer that names no file (a library writing to the temporary): name the target
+        raise OSError(err.errno, err.strerror or str(err), str(path)) from err
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)

@@ -46,6 +46,15 @@ MAX_CHUNK = 200  #: most 1D-only cases in one task
 _FLUSH_RATIO = 20.0
 
 
+#: The driver's memory per case [bytes]: its peak grew 10 MB from 200 to 800 1D cases (17 kB
+#: each: the payload with its key, the result, its table row), rounded up.
+DRIVER_BYTES_PER_CASE = 20e3
+#: Wall time of one case on one worker [s], for the estimate a refusal prints: a 1D case took
+#: 2.6 ms in an 800-case serial run; a 3D case (certified at the spec's default h_mm, rtol)
+#: about a minute.
+CASE_SECONDS = {"1d": 3e-3, "3d": 60.0}
+
+
 @dataclass(frozen=True, kw_only=True)
 class RunOptions:
     """Where and how a sweep runs (none of this changes a result)."""
@@ -56,6 +65,8 @@ class RunOptions:
     chunk_size: int = 0  #: 1D-only cases per task (0: about 8 tasks per worker)
     flush_s: float = 2.0  #: least time between two rewrites of the table [s]
     cache_dir: str | None = None  #: mesh cache of the workers (None: ``$CHISEL_CACHE``)
+    #: bound of the driver's memory [GB] (None: half the machine's available memory)
+    max_memory_gb: float | None = None
 
     def __post_init__(self) -> None:
         if self.workers < 0:
@@ -105,8 +116,8 @@ def case_payloads(spec: SweepSpec, base: ChiselParams) -> list[dict[str, Any]]:
 
 def estimated_case_gb(spec: SweepSpec, payloads: Sequence[dict[str, Any]]) -> float:
     """Estimated peak memory of the largest 3D case [GB] (0 without 3D): the third certified
-    level's P2 solve (:func:`chisel.studies.memory.check_source`'s model)."""
-    from chisel.geometry.mesh import estimate_mesh
+    level's P2 solve (:func:`chisel.studies.memory.check_certified`'s model)."""
+    from chisel.geometry.mesh import estimate_graded_dofs
     from chisel.geometry.source import parametric_source
     from chisel.studies.convergence.certified import H_RATIO
     from chisel.studies.memory import solve_gb
@@ -119,9 +130,27 @@ def estimated_case_gb(spec: SweepSpec, payloads: Sequence[dict[str, Any]]) -> fl
             source = parametric_source(ChiselParams(**case["params"]), case["kind"])
         except ValueError:
             continue  # an invalid chisel fails at once, with no mesh
-        third = estimate_mesh(source, h_mm=spec.h_mm / H_RATIO**2)
-        worst = max(worst, solve_gb(third.dofs(2), 2))
+        third = estimate_graded_dofs(source, h_mm=spec.h_mm / H_RATIO**2)
+        worst = max(worst, solve_gb(third, 2))
     return worst
+
+
+def check_size(spec: SweepSpec, run: RunOptions) -> None:
+    """Refuse a design whose case records do not fit this process's memory bound, before any
+    case is made; the message gives the count and the estimated memory and time."""
+    from chisel.studies.memory import memory_bound
+
+    count = spec.case_count
+    need = count * DRIVER_BYTES_PER_CASE / 1e9
+    bound = memory_bound(run.max_memory_gb)
+    if need <= bound:
+        return
+    n_3d = count if spec.cases_3d is None else min(count, spec.cases_3d)
+    seconds = (count * CASE_SECONDS["1d"]
+               + (n_3d * CASE_SECONDS["3d"] if spec.with_3d else 0.0)) / max(run.workers, 1)
+    raise ValueError(f"the design has {count:.3g} cases: their records alone need ~{need:.3g} GB "
+                     f"> --max-memory-gb {bound:.3g} GB, and they would take ~{seconds / 3600:.3g} "
+                     f"h on {max(run.workers, 1)} worker(s); sweep fewer values or samples")
 
 
 def check_memory(need_gb: float, limits_gb: Sequence[float], *, h_mm: float) -> None:
@@ -279,6 +308,7 @@ def run_sweep(spec: SweepSpec, base: ChiselParams, *, out: str | Path,
     """
     out = Path(out)
     start = time.perf_counter()
+    check_size(spec, run)
     payloads = case_payloads(spec, base)
     store = CaseStore(out / "cases")
     results = {c["index"]: r for c in payloads if (r := store.load(c["key"])) is not None}
@@ -302,5 +332,5 @@ def run_sweep(spec: SweepSpec, base: ChiselParams, *, out: str | Path,
                     table=table)
 
 
-__all__ = ["RunOptions", "SweepRun", "case_payloads", "check_memory", "estimated_case_gb",
-           "run_sweep"]
+__all__ = ["RunOptions", "SweepRun", "case_payloads", "check_memory", "check_size",
+           "estimated_case_gb", "run_sweep"]

@@ -98,6 +98,16 @@ class SweepSpec:
         return tuple(a.name for a in self.axes)
 
     @property
+    def case_count(self) -> int:
+        """The design's number of cases, counted without making them: the product of the
+        grid's levels, the LHS points, or N (d + 2) Sobol' cases."""
+        if self.design is Design.GRID:
+            return math.prod(len(a.values) for a in self.axes)
+        if self.design is Design.LHS:
+            return int(self.samples or 0)
+        return int(self.samples or 0) * (len(self.axes) + 2)
+
+    @property
     def with_3d(self) -> bool:
         """True if the sweep runs the 3D model on some cases."""
         return "3d" in self.models and self.cases_3d != 0

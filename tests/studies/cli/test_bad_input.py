@@ -8,6 +8,8 @@ import os
 import signal
 import subprocess
 import sys
+import time
+from pathlib import Path
 
 import meshio
 import numpy as np
@@ -213,6 +215,61 @@ def test_ctrl_c_prints_one_line_and_exits_130(tmp_path):
     assert not (out / LOCK_NAME).exists()
 
 
+def test_ctrl_c_in_the_eigen_solve_exits_130(tmp_path):
+    """SIGINT while PARDISO/ARPACK run (past assembly): one line, exit 130, no traceback."""
+    from chisel.fem3d.mesh import box_tet_mesh
+
+    mesh = box_tet_mesh(width_mm=10, depth_mm=12, length_mm=200, cells=(4, 4, 80))
+    path = mesh.write_vtu(tmp_path / "prism.vtu")
+    proc = subprocess.Popen([sys.executable, "-m", "chisel", "modes", "--model", "3d", "--mesh",
+                             str(path), "--n-axial", "4"], stderr=subprocess.PIPE, text=True)
+    lines = []
+    for line in proc.stderr:
+        lines.append(line)
+        if "assembled" in line:
+            break
+    proc.send_signal(signal.SIGINT)
+    _, rest = proc.communicate(timeout=300)
+    err = "".join(lines) + rest
+    assert proc.returncode == 130, err
+    assert err.strip().splitlines()[-1] == \
+        "chisel modes: interrupted; rerun the same command to resume"
+    assert "Traceback" not in err
+
+
+def test_a_ctrl_c_that_surfaces_as_another_error_is_an_interruption(monkeypatch, capsys):
+    """A SIGINT inside a C extension's import surfaces as ``ImportError: initialization
+    failed``; it is still reported as an interruption (130), not an internal failure."""
+    import chisel.studies.cli.params as command
+
+    def interrupted_import(args, params):
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(5)  # the handler raises KeyboardInterrupt here
+        except KeyboardInterrupt:
+            raise ImportError("initialization failed") from None
+        return 0
+
+    monkeypatch.setattr(command, "run", interrupted_import)
+    assert main(["params"]) == 130
+    assert capsys.readouterr().err.strip() == \
+        "chisel params: interrupted; rerun the same command to resume"
+
+
+def test_a_closed_stdout_pipe_ends_quietly():
+    """``chisel CMD | head -c 10`` on 1 MB of output (past any pipe buffer): the reader goes
+    away; no error line, status 141 (128 + SIGPIPE)."""
+    code = ("import sys; import chisel.studies.cli.params as c; from chisel.studies.cli import "
+            "main; c.run = lambda args, params: print('x' * 10**6) or 0; sys.exit(main(['params']))")
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, bufsize=0)
+    proc.stdout.read(10)
+    proc.stdout.close()
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 141, err
+    assert err == b"", err
+
+
 def test_an_opencascade_failure_names_the_parameters():
     from dataclasses import asdict
 
@@ -234,4 +291,51 @@ def test_a_full_study_the_machine_cannot_hold_is_refused_before_any_work(tmp_pat
     assert main(["study", "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err
     assert "the third certified level (h = 3 mm" in err and "--max-memory-gb 0.6 GB" in err, err
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("option, words", [
+    (["--eccentric-mm", "50"], "--eccentric-mm 50 lies outside the impact face"),
+    (["--gauge-mm", "1000", "1"], "a 1000 mm foil centred at z = "),
+    (["--gauge-mm", "3", "40"], "a 40 mm wide foil is wider than drawing"),
+])
+def test_a_blow_or_foil_off_the_solid_is_refused_before_meshing(option, words, tmp_path,
+                                                               capsys):
+    assert main(["simulate", "--model", "3d", *option, "--csv", str(tmp_path / "s.csv")]) == 2
+    err = capsys.readouterr().err
+    assert words in err, err
+    assert not (tmp_path / "s.csv").exists()
+    assert not list(Path(os.environ["CHISEL_CACHE"]).glob("mesh-*")), "a mesh was made"
+
+
+def test_a_mesh_larger_than_its_estimate_is_refused_before_the_solve(monkeypatch, tmp_path,
+                                                                     capsys):
+    """The estimate before meshing passes (made 1000x too small here); the real DOF count
+    after meshing is over the bound: refused, exit 2, with the mesh's own counts."""
+    import chisel.geometry.mesh as mesh_module
+    from chisel.studies.memory import BASE_GB, GB_PER_DOF, OCC_GB
+
+    real = mesh_module.estimate_graded_dofs
+    monkeypatch.setattr(mesh_module, "estimate_graded_dofs",
+                        lambda source, h_mm: real(source, h_mm=h_mm) // 1000)
+    # above the third level's shrunk estimate (24 DOFs), below the real first level's (the
+    # drawing at 12 mm: a few thousand DOFs)
+    bound = BASE_GB + OCC_GB + 1000 * GB_PER_DOF[2]
+    assert main(["modes", "--model", "3d", "--rtol", "1e-2", "--h0-mm", "12",
+                 "--max-memory-gb", str(bound)]) == 2
+    err = capsys.readouterr().err
+    assert "drawing at h = 12 mm: the mesh has" in err and "vertices" in err, err
+    assert "P2 DOFs would need" in err and f"--max-memory-gb {bound:.3g} GB" in err, err
+
+
+def test_a_sweep_too_big_for_the_machine_is_refused_at_validation(tmp_path, capsys):
+    values = ", ".join(f"{100 + 0.01 * i:.2f}" for i in range(1000))
+    spec = tmp_path / "big.toml"
+    spec.write_text("[sweep]\ndesign = \"grid\"\n[sweep.parameters]\n"
+                    + "".join(f"{name} = [{values}]\n" for name in
+                              ("ram_length_mm", "upper_shank_length_mm",
+                               "lower_shank_length_mm", "tip_length_mm")))
+    assert main(["sweep", str(spec), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert "the design has 1e+12 cases" in err and "h on 2 worker(s)" in err, err
     assert not (tmp_path / "out").exists()

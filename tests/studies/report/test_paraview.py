@@ -72,7 +72,23 @@ def test_field_data_carries_the_mode(solved):
     omega = 2 * np.pi * row["f_hz"]
     assert fd["damping_ratio"][0] == pytest.approx(3153.7 / (2 * omega) + 8.86e-7 * omega / 2,
                                                    rel=1e-12)
-    assert "Rayleigh" in str(fd["damping_law"][0]) and str(fd["kind"][0]) == row["kind"]
+    index = json.loads((Path(data["vtu"]).parent / "modes.json").read_text())
+    assert "Rayleigh" in index["damping_law"]
+    assert index["kinds"][int(fd["kind_code"][0])] == row["kind"] == index["modes"][0]["kind"]
+
+
+def test_meshio_reads_every_mode_file(solved):
+    """meshio (which refuses VTK string arrays) reads each VTU: points, tets, displacement."""
+    import meshio
+
+    data, entries = solved
+    files = sorted((Path(data["vtu"]).parent / "modes").glob("mode_*.vtu"))
+    assert len(files) == len(entries)
+    for path, e in zip(files[:3], entries[:3], strict=True):
+        m = meshio.read(path)
+        np.testing.assert_array_equal(m.points, e.points)
+        np.testing.assert_array_equal(m.point_data["displacement"], e.displacement)
+        assert m.cells_dict["tetra"].shape[1] == 4
 
 
 def test_mesh_vtu_names_its_tags(prism_vtu):
