@@ -141,7 +141,7 @@ class SolidModesResult:
 
 
 def solid_modes_result(source: SolidSource, options: ModesOptions, *,
-                       max_memory_gb: float) -> SolidModesResult:
+                       max_memory_gb: float, cache_dir: str | None = None) -> SolidModesResult:
     """The 3D modes up to the n-th axial one on a graded level of ``source`` (or on
     ``options.mesh``, refused if its extent does not match the solid's length); a solve
     estimated above ``max_memory_gb`` [GB] is refused before meshing or solving."""
@@ -156,7 +156,8 @@ def solid_modes_result(source: SolidSource, options: ModesOptions, *,
         check_source(source, h_mm=options.h_mm, order=2, bound_gb=max_memory_gb)
         level = single_level(source, h_mm=options.h_mm,
                              options=CertifyOptions(n_axial=options.n_axial,
-                                                    max_memory_gb=max_memory_gb))
+                                                    max_memory_gb=max_memory_gb),
+                             cache_dir=cache_dir)
         return SolidModesResult(axial=level.axial, mesh=mesh_info(level.axial, options.h_mm),
                                 source=f"graded level of {source.label}", tet_mesh=level.mesh)
     mesh = read_vtu(options.mesh, units=options.mesh_units)

@@ -37,15 +37,16 @@ def compare_options(args: argparse.Namespace, bound_gb: float) -> CompareOptions
     if args.no_certify:
         opts.refuse_certify_options(args, "they cannot be combined with --no-certify")
         h_mm = DEFAULT_H_MM if args.h_mm is None else args.h_mm
-        return CompareOptions(n_axial=n_axial, h_mm=h_mm,
-                              budget=not args.no_budget, damping=opts.damping_options(args))
+        return CompareOptions(n_axial=n_axial, h_mm=h_mm, budget=not args.no_budget,
+                              damping=opts.damping_options(args),
+                              mesh_cache=opts.mesh_cache(args))
     if args.h_mm is not None:
         raise ValueError("--h-mm sizes the one level of --no-certify; the certified sequence "
                          "starts at --h0-mm")
     certify = opts.certify_options(args, rtol=args.rtol or STUDY_RTOL, n_axial=n_axial,
                               max_memory_gb=bound_gb)
     return CompareOptions(n_axial=n_axial, certify=certify, budget=not args.no_budget,
-                          damping=opts.damping_options(args))
+                          damping=opts.damping_options(args), mesh_cache=opts.mesh_cache(args))
 
 
 def run(args: argparse.Namespace, params: ChiselParams) -> int:

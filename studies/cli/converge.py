@@ -31,7 +31,8 @@ DEFAULT_3D_KIND = "uniform_cylinder"
 def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
     """Add ``converge``."""
     c = sub.add_parser("converge", parents=[common], help=summary("converge"))
-    c.add_argument("--model", choices=("1d", "3d"), required=True)
+    c.add_argument("--model", choices=("1d", "3d"), required=True,
+                   help="1d: the rod refined; 3d: nested P1/P2 refinement and the faceting sweep")
     d = partial(opts.default_of, Sweep3DOptions)
     c.add_argument("--levels", type=int, default=None,
                    help="1D: doublings of 4/4/4/3 (default "
@@ -47,12 +48,10 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
                    help=f"3D: element orders (default {' '.join(map(str, d('orders')))})")
     c.add_argument("--base-h-mm", type=float, nargs="*", default=None,
                    help="3D: base mesh sizes of the geometry (faceting) sweep [mm]")
-    c.add_argument("--max-memory-gb", type=float, default=None,
-                   help="3D: stop a sweep before its estimated peak memory exceeds this "
-                        f"(default {d('max_memory_gb'):g} GB)")
     c.add_argument("--cache", type=Path, default=None,
                    help="3D: step cache directory for resuming (default: OUT/.cache)")
-    opts.add_source_options(c, kind=True)
+    opts.add_solid_command_options(c, default_kind=f"{DEFAULT_3D_KIND} for 3D (its rod is "
+                                                   "exact), drawing for 1D")
     c.set_defaults(func=run)
 
 
@@ -84,8 +83,7 @@ def run(args: argparse.Namespace, params: ChiselParams) -> int:
 
 #: Sweep3DOptions field -> ``chisel converge`` option
 _SWEEP_3D_OPTIONS = {"h_mm": "h_mm", "orders": "orders", "levels": "levels",
-                     "n_axial": "modes", "base_h_mm": "base_h_mm",
-                     "max_memory_gb": "max_memory_gb"}
+                     "n_axial": "modes", "base_h_mm": "base_h_mm"}
 
 
 def _sweeps(args: argparse.Namespace, params: ChiselParams) -> tuple[list, object]:
@@ -106,7 +104,11 @@ def _sweeps(args: argparse.Namespace, params: ChiselParams) -> tuple[list, objec
     if args.cad is None and args.kind is None:
         args.kind = DEFAULT_3D_KIND
     source = opts.source_from(args, params)
-    options = opts.options_from(Sweep3DOptions, args, _SWEEP_3D_OPTIONS)
+    from chisel.studies.memory import memory_bound
+
+    options = opts.options_from(Sweep3DOptions, args, _SWEEP_3D_OPTIONS,
+                                max_memory_gb=memory_bound(args.max_memory_gb),
+                                mesh_cache=opts.mesh_cache(args))
     result = convergence_3d(source, options, cache=StepCache(args.cache or args.out / ".cache"))
     return list(result.sweeps), result.geometry
 

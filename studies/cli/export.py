@@ -43,8 +43,8 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
     e.add_argument("--n-modes", type=int, default=None,
                    help="modes of the *FREQUENCY step (default: every mode up to past the "
                         "--n-axial-th axial one, by an inertia count)")
-    e.add_argument("--mesh-cache", type=Path, default=None, help="mesh cache directory")
-    e.add_argument("--out", type=Path, default=Path("chisel.inp"), metavar="FILE.inp")
+    e.add_argument("--out", type=Path, default=Path("chisel.inp"), metavar="FILE.inp",
+                   help="the CalculiX/Abaqus input to write (default chisel.inp)")
     opts.add_solid_command_options(e)
     e.set_defaults(func=run)
 
@@ -97,7 +97,7 @@ def run(args: argparse.Namespace, params: ChiselParams) -> int:
         h_mm = DEFAULT_H_MM if args.h_mm is None else args.h_mm
         check_source(source, h_mm=h_mm, order=args.order,
                      bound_gb=memory_bound(args.max_memory_gb))
-        mesh = graded_mesh(source, h_mm=h_mm, cache_dir=args.mesh_cache)
+        mesh = graded_mesh(source, h_mm=h_mm, cache_dir=opts.mesh_cache(args))
     m = skfem_mesh(mesh)
     n_modes = args.n_modes or modes_past_axial(m, source, order=args.order, n_axial=args.n_axial)
     text = inp_text(m, Material.from_params(params), order=args.order, n_modes=n_modes,

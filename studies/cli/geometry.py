@@ -29,10 +29,9 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
     m = sub.add_parser("mesh", parents=[common], help=summary("mesh"))
     m.add_argument("--h-mm", type=float, default=DEFAULT_H_MM,
                    help=f"target element size [mm] (default {DEFAULT_H_MM:g})")
-    m.add_argument("--out", type=Path, default=Path("out/chisel.vtu"), metavar="FILE.vtu")
+    m.add_argument("--out", type=Path, default=Path("out/chisel.vtu"), metavar="FILE.vtu",
+                   help="the mesh file to write (default out/chisel.vtu)")
     m.add_argument("--mesher", default="pytetwild", help=f"one of {', '.join(MESHERS)}")
-    m.add_argument("--cache-dir", type=Path, metavar="DIR",
-                   help="mesh cache (default $CHISEL_CACHE or ~/.cache/chisel)")
     opts.add_solid_command_options(m)
     m.set_defaults(func=run_mesh)
 
@@ -102,7 +101,7 @@ def run_mesh(args: argparse.Namespace, params: ChiselParams) -> int:
     check_writable(args.out, option="--out")
     source = opts.source_from(args, params)
     check_source(source, h_mm=args.h_mm, order=None, bound_gb=memory_bound(args.max_memory_gb))
-    mesh = mesh_solid(source, h_mm=args.h_mm, mesher=args.mesher, cache_dir=args.cache_dir)
+    mesh = mesh_solid(source, h_mm=args.h_mm, mesher=args.mesher, cache_dir=opts.mesh_cache(args))
     if source.is_step:
         report = {"file": str(source.cad.path), "nodes": mesh.n_points, "tets": mesh.n_tets,
                   "volume_rel_error": float(mesh.volume_mm3() / source.cad.volume_mm3 - 1.0)}

@@ -22,7 +22,8 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
                                    "several files also one joint fit of all of them.",
                        epilog="exit status: 0 all files identified, 1 some failed (reported, "
                               "the rest identified), 2 all failed or a usage error")
-    p.add_argument("files", nargs="+", type=Path, metavar="FILE", help="CSV or TDMS records")
+    p.add_argument("files", nargs="+", type=Path, metavar="FILE",
+                   help="strain records: CSV, TDMS or UFF dataset 58 (.uff/.unv)")
     p.add_argument("--modes", type=int, metavar="N",
                    help="report at most N modes, the lowest (default: every stable mode)")
     p.add_argument("--method", default="fit",  # checked by IdentifyOptions (fast startup)
@@ -57,19 +58,24 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
     p.set_defaults(func=run_identify)
 
     s = sub.add_parser("synth", parents=[common], help=summary("synth"))
-    s.add_argument("out", type=Path, metavar="OUT.csv|OUT.tdms")
+    s.add_argument("out", type=Path, metavar="OUT.csv|OUT.tdms|OUT.uff",
+                   help="the record to write; its format by suffix")
     s.add_argument("--mode", nargs=3, type=float, action="append", metavar=("F_HZ", "XI", "AMP"),
                    help="a mode: natural frequency, damping ratio, amplitude (repeatable); "
                         "default: the paper's FDO1 replica")
-    s.add_argument("--fs", type=float, default=250e3, metavar="HZ")
-    s.add_argument("--duration-ms", type=float, default=20.0)
-    s.add_argument("--pretrigger-ms", type=float, default=2.0)
-    s.add_argument("--snr-db", type=float, default=40.0)
-    s.add_argument("--bits", type=int, default=16)
+    s.add_argument("--fs", type=float, default=250e3, metavar="HZ",
+                   help="sample rate [Hz] (250000)")
+    s.add_argument("--duration-ms", type=float, default=20.0,
+                   help="record length after the trigger [ms] (20)")
+    s.add_argument("--pretrigger-ms", type=float, default=2.0,
+                   help="record length before the impact [ms] (2)")
+    s.add_argument("--snr-db", type=float, default=40.0,
+                   help="signal-to-noise ratio of the white noise added [dB] (40)")
+    s.add_argument("--bits", type=int, default=16, help="ADC resolution [bits] (16)")
     s.add_argument("--full-scale", type=float, help="ADC range +-FS [strain] (clips above)")
     s.add_argument("--dc", type=float, default=0.0, help="DC offset [strain]")
     s.add_argument("--hum", type=float, default=0.0, help="50 Hz hum amplitude [strain]")
-    s.add_argument("--seed", type=int, default=0)
+    s.add_argument("--seed", type=int, default=0, help="noise seed (0)")
     s.set_defaults(func=run_synth)
 
 

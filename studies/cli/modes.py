@@ -25,7 +25,8 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
     """Add ``modes``."""
     d = partial(opts.default_of, ModesOptions)
     m = sub.add_parser("modes", parents=[common], help=summary("modes"))
-    m.add_argument("--model", choices=MODELS, required=True)
+    m.add_argument("--model", choices=MODELS, required=True,
+                   help="1d: the rods; 3d: the solid")
     m.add_argument("--n-axial", type=int, help=f"axial modes wanted (default {d('n_axial')})")
     m.add_argument("--elements", type=int, nargs=4, metavar="N",
                    help="1D: the paper rod's elements per section, top to bottom (default "
@@ -102,7 +103,8 @@ def run(args: argparse.Namespace, params: ChiselParams) -> int:
     else:
         from chisel.studies.modes import solid_modes_result
 
-        result = solid_modes_result(source, options, max_memory_gb=bound)
+        result = solid_modes_result(source, options, max_memory_gb=bound,
+                                    cache_dir=opts.mesh_cache(args))
         data = result.to_dict() | _write_mode_files(args, result)
         text = modes_text(result)
     data["source"] = source.describe().to_dict()
@@ -118,7 +120,8 @@ def run(args: argparse.Namespace, params: ChiselParams) -> int:
 
 def _run_certified(args: argparse.Namespace, source: Any, options: ModesOptions,
                    bound: float) -> int:
-    """``modes --model 3d --rtol R``: the certified sequence; exit 1 if ``--rtol`` was not met."""
+    """``modes --model 3d --rtol R``: the certified sequence (a line on stderr if ``--rtol``
+    was not met: the bars printed hold, wider than asked)."""
     from chisel.fem1d import rod_modes
     from chisel.fem1d.rods import source_sliced_rod
     from chisel.studies.convergence.certified import certify_axial
@@ -132,16 +135,16 @@ def _run_certified(args: argparse.Namespace, source: Any, options: ModesOptions,
                                    max_memory_gb=bound)
     check_certified(source, h0_mm=certify.h0_mm, bound_gb=bound)
     estimates = rod_modes(source_sliced_rod(source), certify.n_axial).frequencies_hz
-    result = certify_axial(source, options=certify, estimates_hz=estimates).frequencies
+    result = certify_axial(source, options=certify, estimates_hz=estimates,
+                           cache_dir=opts.mesh_cache(args)).frequencies
     if args.json:
         print_json(args, {"model": "3d", "certified": result.to_dict(),
                           "source": source.describe().to_dict()})
     else:
         print(certified_text(result))
-    if not result.converged:
+    if not result.converged:  # the bars printed still hold; the request was not met
         print(f"chisel modes: --rtol {args.rtol:g} not reached: {result.stop_reason}",
               file=sys.stderr)
-        return 1
     return 0
 
 

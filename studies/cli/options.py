@@ -60,16 +60,18 @@ def options_from(cls: Callable[..., T], args: argparse.Namespace, names: dict[st
         raise ValueError(message) from err
 
 
-def add_source_options(parser: argparse.ArgumentParser, *, kind: bool = False) -> None:
+def add_source_options(parser: argparse.ArgumentParser, *, kind: bool = False,
+                       default_kind: str | None = None) -> None:
     """The options that build the command's solid source: ``--cad`` and its frame options,
-    and with ``kind`` the parametric ``--kind``."""
+    and with ``kind`` the parametric ``--kind`` (its default named in the help:
+    ``default_kind``, else the drawing)."""
     from chisel.geometry.solids import DEFAULT_KIND, KINDS
     from chisel.geometry.step import AXES, CLAMP_ENDS, UNITS
 
     if kind:
         parser.add_argument("--kind", default=None,
                             help=f"the parametric solid: {', '.join(KINDS)} (default "
-                                 f"{DEFAULT_KIND})")
+                                 f"{default_kind or DEFAULT_KIND})")
     g = parser.add_argument_group("a chisel from STEP")
     g.add_argument("--cad", type=Path, metavar="FILE.step",
                    help="use the solid of this STEP file instead of the parametric chisel")
@@ -163,13 +165,27 @@ def refuse_certify_options(args: argparse.Namespace, why: str) -> None:
         raise ValueError(f"{', '.join(given)} shape the certified 3D sequence: {why}")
 
 
+def add_mesh_cache_option(parser: argparse.ArgumentParser) -> None:
+    """``--mesh-cache`` (the same option, help and default everywhere)."""
+    parser.add_argument("--mesh-cache", type=Path, default=None, metavar="DIR",
+                        help="mesh cache directory (default $CHISEL_CACHE, else "
+                             "~/.cache/chisel)")
+
+
+def mesh_cache(args: argparse.Namespace) -> str | None:
+    """The ``--mesh-cache`` given, as the options dataclasses take it (None: the default)."""
+    return None if args.mesh_cache is None else str(args.mesh_cache)
+
+
 def add_solid_command_options(parser: argparse.ArgumentParser, *, certify: bool = False,
-                              damping: bool = False) -> None:
+                              damping: bool = False, default_kind: str | None = None) -> None:
     """The groups of a command on a solid: its source (``--kind``, ``--cad``...), the memory
-    bound, and if asked the certified sequence's and the damping law's options."""
+    bound, the mesh cache, and if asked the certified sequence's and the damping law's
+    options."""
     if certify:
         add_certify_options(parser)
     if damping:
         add_damping_options(parser)
     add_memory_option(parser)
-    add_source_options(parser, kind=True)
+    add_mesh_cache_option(parser)
+    add_source_options(parser, kind=True, default_kind=default_kind)

@@ -31,8 +31,12 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
     p.set_defaults(func=run_paper)
 
     c = sub.add_parser("calibrate", parents=[common], help=summary("calibrate"))
-    c.add_argument("--fit", nargs="+", default=list(DEFAULT_FIT), metavar="NAME")
-    c.add_argument("--targets-hz", type=float, nargs="+", default=list(TABLE1_HZ), metavar="F")
+    c.add_argument("--fit", nargs="+", default=list(DEFAULT_FIT), metavar="NAME",
+                   help=f"parameters fitted (default {' '.join(DEFAULT_FIT)}; see chisel "
+                        "params)")
+    c.add_argument("--targets-hz", type=float, nargs="+", default=list(TABLE1_HZ), metavar="F",
+                   help="target natural frequencies [Hz], lowest first (default the paper's "
+                        "Table 1 measured ones)")
     _elements(c)
     c.set_defaults(func=run_calibrate)
 

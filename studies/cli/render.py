@@ -27,7 +27,6 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
     r.add_argument("--bending", type=int, default=d("n_bending"),
                    help=f"bending modes to draw (default {d('n_bending')})")
     r.add_argument("--gif", action="store_true", help="also animate the first axial mode")
-    r.add_argument("--mesh-cache", type=Path, default=None, help="mesh cache directory")
     opts.add_solid_command_options(r)
     r.set_defaults(func=run)
 
@@ -51,7 +50,7 @@ def run(args: argparse.Namespace, params: ChiselParams) -> int:
     with command_progress(args):
         level = single_level(source, h_mm=args.h_mm,
                              options=CertifyOptions(n_axial=args.axial, max_memory_gb=bound),
-                             cache_dir=args.mesh_cache)
+                             cache_dir=opts.mesh_cache(args))
         renders = pick_modes(level.mesh, level.axial, n_axial=args.axial,
                              n_bending=args.bending)
         written = write_renders(renders, args.out, gif=args.gif)

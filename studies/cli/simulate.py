@@ -42,16 +42,21 @@ class _DeprecatedImpulse(argparse.Action):
 def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
     """Add ``simulate``."""
     s = sub.add_parser("simulate", parents=[common], help=summary("simulate"))
-    s.add_argument("--model", choices=("1d", "3d"), default="1d")
+    s.add_argument("--model", choices=("1d", "3d"), default="1d",
+                   help="1d: the paper's rod (default); 3d: the solid's modes, a blow, a foil")
     opts.add_damping_options(s)
-    s.add_argument("--duration-ms", type=float, default=_D.duration * 1e3)
-    s.add_argument("--sample-rate-hz", type=float, default=_D.sample_rate)
+    s.add_argument("--duration-ms", type=float, default=_D.duration * 1e3,
+                   help=f"record length [ms] (default {_D.duration * 1e3:g})")
+    s.add_argument("--sample-rate-hz", type=float, default=_D.sample_rate,
+                   help=f"sample rate [Hz] (default {_D.sample_rate:g})")
     s.add_argument("--impulse-n-s", type=float, default=_D.impulse, metavar="J",
                    help="impulse of the blow [N s]")
     s.add_argument("--impulse-ns", type=float, action=_DeprecatedImpulse,
                    help=argparse.SUPPRESS)
-    s.add_argument("--csv", type=Path, default=Path("out/strain.csv"))
-    s.add_argument("--plot", type=Path, default=Path("out/strain.png"))
+    s.add_argument("--csv", type=Path, default=Path("out/strain.csv"),
+                   help="the record: time [s], strain [m/m] (default out/strain.csv)")
+    s.add_argument("--plot", type=Path, default=Path("out/strain.png"),
+                   help="its plot (default out/strain.png)")
     s.add_argument("--uff", type=Path, default=None, metavar="FILE.uff",
                    help="also write the strain as UFF dataset 58")
     s.add_argument("--elements", type=int, nargs=4, default=None, metavar="N",
@@ -74,8 +79,7 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
                    help="quarter: one gauge; half: two on opposite flats (cancels bending)")
     g.add_argument("--no-cutoff-check", action="store_true",
                    help="skip the solve up to 2 x cutoff")
-    opts.add_memory_option(s)
-    opts.add_source_options(s, kind=True)
+    opts.add_solid_command_options(s)
     s.set_defaults(func=run_simulate)
 
 
@@ -125,7 +129,7 @@ def _run_1d(args: argparse.Namespace, source: SolidSource) -> dict[str, Any]:
 
 def _options_3d(args: argparse.Namespace) -> Simulate3DOptions:
     return Simulate3DOptions(
-        h_mm=args.h_mm, cutoff_hz=args.cutoff_hz,
+        h_mm=args.h_mm, cutoff_hz=args.cutoff_hz, cache_dir=opts.mesh_cache(args),
         check_cutoff=not args.no_cutoff_check, duration=args.duration_ms * 1e-3,
         sample_rate=args.sample_rate_hz, impulse=args.impulse_n_s,
         pulse=None if args.pulse_us is None else args.pulse_us * 1e-6,

@@ -30,8 +30,6 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
                         "sweep (minutes; `chisel converge --model 3d` alone)")
     s.add_argument("--cache", type=Path, default=None,
                    help="step cache for resuming (default: OUT/.cache)")
-    s.add_argument("--mesh-cache", type=Path, default=None,
-                   help="mesh cache directory (default: the mesher's)")
     opts.add_solid_command_options(s, certify=True, damping=True)
     s.set_defaults(func=run)
 
@@ -49,7 +47,7 @@ def study_options(args: argparse.Namespace) -> StudyOptions:
                                                      if k not in given})
     return replace(preset, certify=certify, method_checks=args.method_checks,
                    damping=opts.damping_options(args), max_memory_gb=args.max_memory_gb,
-                   mesh_cache=None if args.mesh_cache is None else str(args.mesh_cache))
+                   mesh_cache=opts.mesh_cache(args))
 
 
 def run(args: argparse.Namespace, params: ChiselParams) -> int:

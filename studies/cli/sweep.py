@@ -14,7 +14,7 @@ from chisel.studies.report.output import check_writable, dumps, output_lock
 from chisel.studies.sweep.run import RunOptions
 
 _OPTIONS = {"workers": "workers", "scheduler": "scheduler", "memory_limit_gb": "memory_limit_gb",
-            "chunk_size": "chunk_size", "cache_dir": "cache_dir", "max_memory_gb": "max_memory_gb"}
+            "chunk_size": "chunk_size", "cache_dir": "mesh_cache", "max_memory_gb": "max_memory_gb"}
 
 
 def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
@@ -35,9 +35,8 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
     s.add_argument("--chunk-size", type=int, default=None,
                    help=f"1D-only cases per task (default {d('chunk_size')}: about 8 tasks per "
                         "worker)")
-    s.add_argument("--cache-dir", default=None,
-                   help="mesh cache of the workers (default: $CHISEL_CACHE)")
     opts.add_memory_option(s)
+    opts.add_mesh_cache_option(s)
     s.set_defaults(func=run)
 
 

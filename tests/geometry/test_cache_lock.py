@@ -78,6 +78,6 @@ def test_an_unwritable_mesh_cache_warns_and_the_mesh_is_still_written(tmp_path, 
     (tmp_path / "file").write_text("a file where the cache directory should be")
     out = tmp_path / "m.vtu"
     assert main(["mesh", "--kind", KIND, "--mesher", MESHER, "--h-mm", str(H_MM), "--out",
-                 str(out), "--cache-dir", str(tmp_path / "file" / "cache")]) == 0
+                 str(out), "--mesh-cache", str(tmp_path / "file" / "cache")]) == 0
     assert out.stat().st_size > 1000
     assert "cannot be written" in capsys.readouterr().err

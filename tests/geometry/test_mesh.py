@@ -133,7 +133,7 @@ def test_mesh_command_writes_a_tagged_vtu(tmp_path, capsys):
     out = tmp_path / "o" / "c.vtu"
     # the nominal solid: gmsh takes minutes on the drawing's fillets and ball tracks
     argv = ["mesh", "--h-mm", str(H_COARSE_MM), "--mesher", "gmsh", "--kind", "nominal",
-            "--out", str(out), "--cache-dir", str(tmp_path / "cache"), "--json"]
+            "--out", str(out), "--mesh-cache", str(tmp_path / "cache"), "--json"]
     assert main(argv) == 0
     data = json.loads(capsys.readouterr().out)
     back = read_vtu(out)
@@ -149,7 +149,7 @@ def test_bad_mesh_input_exits_2_and_writes_nothing(tmp_path, monkeypatch, capsys
 
     monkeypatch.setattr("chisel.geometry.cad.chisel_solid", reached)
     out = tmp_path / "o" / "c.vtu"
-    assert main(["mesh", *argv, "--out", str(out), "--cache-dir", str(tmp_path / "c")]) == 2
+    assert main(["mesh", *argv, "--out", str(out), "--mesh-cache", str(tmp_path / "c")]) == 2
     assert "error" in capsys.readouterr().err
     assert not (tmp_path / "o").exists() and not (tmp_path / "c").exists()
 

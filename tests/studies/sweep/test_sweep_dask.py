@@ -205,7 +205,7 @@ def test_a_hand_started_cluster_gives_the_serial_numbers(serial, meshes, tmp_pat
         spec.write_text(SMALL_TOML)
         out = tmp_path / "out"
         assert main(["sweep", str(spec), "--out", str(out), "--scheduler", address,
-                     "--cache-dir", meshes, "--quiet"]) == 0
+                     "--mesh-cache", meshes, "--quiet"]) == 0
     finally:
         for p in procs[::-1]:
             p.terminate()
