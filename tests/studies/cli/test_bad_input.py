@@ -260,7 +260,8 @@ def test_a_closed_stdout_pipe_ends_quietly():
     """``chisel CMD | head -c 10`` on 1 MB of output (past any pipe buffer): the reader goes
     away; no error line, status 141 (128 + SIGPIPE)."""
     code = ("import sys; import chisel.studies.cli.params as c; from chisel.studies.cli import "
-            "main; c.run = lambda args, params: print('x' * 10**6) or 0; sys.exit(main(['params']))")
+            "main; c.run = lambda args, params: print('x' * 10**6) or 0; "
+            "sys.exit(main(['params']))")
     proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, bufsize=0)
     proc.stdout.read(10)
