@@ -32,8 +32,8 @@ FACTORIZATIONS = ("pardiso", "superlu")
 def single_threaded_blas() -> Iterator[None]:
     """Run OpenBLAS (numpy's and scipy's) on one thread inside the block, MKL untouched.
 
-    ARPACK's vector operations are tiny; with OpenBLAS threads spinning beside MKL's
-    (PARDISO's) on two cores, ``eigsh`` ran 5x slower here.
+    ARPACK's vector operations are tiny: OpenBLAS threads would only spin beside MKL's
+    (PARDISO's) and take their cores.
     """
     from threadpoolctl import ThreadpoolController
 
@@ -45,12 +45,11 @@ def _iparm() -> NDArray[np.int32]:
     """PARDISO control parameters: MKL's defaults, except no iterative refinement and a
     variable-block (VBSR) factor.
 
-    With iparm(1) = 0 MKL refined every solution twice (iparm(7) reported 2 steps), tripling the
-    cost of each back-substitution that ``eigsh`` asks for, on factors with no perturbed pivots.
-    iparm(37) = −90 lets PARDISO group rows with ≥ 90 % identical sparsity (a node's three
-    displacement components) into blocks: at 97k P2 dofs the analysis and factor memory fell
-    from 385 to 315 MB and the factorization took 0.72× the time; the inertia and the
-    solutions are unchanged.
+    MKL's default refines every solution twice, tripling the cost of each back-substitution
+    that ``eigsh`` asks for, on factors that need none (no perturbed pivots). iparm(37) = −90
+    lets PARDISO group rows with ≥ 90 % identical sparsity (a node's three displacement
+    components) into blocks: a smaller factor, made faster, with the same inertia and
+    solutions.
     """
     iparm = np.zeros(64, dtype=np.int32)
     iparm[0] = 1  # supply the values below

@@ -1,8 +1,8 @@
 r"""Fast assembly of the elasticity K and mass M on scikit-fem bases, element block by block.
 
 ``skfem.asm`` evaluates a vector form once per pair of local dofs (900 pairs for a P2 tet, each
-an array operation over all elements) and keeps every COO triplet before summing: at 68k P2
-dofs that was 6 s and most of the peak memory. Here the same integrals are computed from the
+an array operation over all elements) and keeps every COO triplet before summing, the time and
+most of the peak memory of an assembly. Here the same integrals are computed from the
 *scalar* basis: with S^{ab}_{kl} = Σ_q w_q ∂_aφ_k ∂_bφ_l and m_{kl} = Σ_q w_q φ_k φ_l,
 
 .. math::
@@ -14,8 +14,8 @@ which is :func:`.forms.stiffness_form` and :func:`.forms.mass_form` written out
 (tests compare the two to round-off). Both matrices are symmetric and are returned as their
 upper triangles (what :class:`chisel.fem3d.modal.Assembly` stores). The vector dof
 numbering is skfem's (``ElementVector``: local dof j is scalar function j // 3, component
-j % 3), so only the scalar bases hold quadrature data: a vector P2 basis with 11 points stores
-30 functions with values and gradients, 450 MB at 14k tets.
+j % 3), so only the scalar bases hold quadrature data (a vector P2 basis would store 30
+functions with values and gradients at every point, three times the scalar one).
 """
 
 from __future__ import annotations

@@ -80,9 +80,8 @@ ORDERS = (1, 2)
 #: graded curved cylinder +2 moves the frequencies by 3e-8 against +4, +0 by up to 1.7e-5.
 CURVED_EXTRA_DEGREE = 2
 ASSEMBLY_METHODS = ("kernels", "skfem")
-#: Lanczos vectors beyond the k wanted (ARPACK's ncv = k + this). ARPACK's default 2k + 1 took
-#: 88 solves for k = 34 at 97k P2 dofs; k + 20 took 75 solves, 0.8x the time and 16 fewer
-#: vectors (12 MB) at the solve's memory peak, with the same residuals (2.3e-7).
+#: Lanczos vectors beyond the k wanted (ARPACK's ncv = k + this): fewer solves than ARPACK's
+#: 2k + 1 (75 against 88 for k = 34 at 97k P2 dofs), fewer vectors held, the same residuals.
 LANCZOS_EXTRA_VECTORS = 20
 
 
@@ -95,8 +94,8 @@ class Assembly:
     """K and M of one mesh, order and material, condensed by the clamp, as upper triangles.
 
     The eigen solution reads only the upper triangles (PARDISO's symmetric factorization,
-    symmetric products for ARPACK and the residuals); storing the full K and M as well was
-    112 MB at 97k P2 dofs, held through the factorization, the peak of the solve.
+    symmetric products for ARPACK and the residuals); the full K and M are not kept, as they
+    would be held through the factorization, the peak of the solve.
     """
 
     mesh: Any  #: skfem MeshTet [m] with named boundaries
@@ -132,7 +131,7 @@ class Assembly:
     @functools.cached_property
     def mass_basis(self) -> Any:
         """Scalar CellBasis with the quadrature exact for M, for post-processing (built on
-        first use: 47 MB at 14k P2 tets that the eigen solution does not need)."""
+        first use: the eigen solution does not need its quadrature data)."""
         return _scalar_basis(self.mesh, self.order, quadrature_degrees(self.mesh, self.order)[1])
 
 

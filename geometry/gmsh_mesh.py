@@ -42,6 +42,10 @@ MIN_CIRCLE_ELEMENTS = 16  #: fewest elements on a full circle, whatever h
 #: size-h mesh hundreds of times its estimate; the grading's own floor stays above it for
 #: h >= 2 mm.
 SIZE_FLOOR_PER_H = 0.1
+#: Relative precision of gmsh's integration of the size field along each curve (its
+#: ``Mesh.LcIntegrationPrecision``; default 1e-9): 1D meshing took 6 of the 7 s of the
+#: drawing's graded mesh at 12 mm; at 1e-6 it takes 2.3 s and the node counts move < 0.3 %.
+LC_INTEGRATION_PRECISION = 1e-6
 #: gmsh element types: (tetrahedron, triangle) of order 1 and 2
 _GMSH_TYPES = {1: (4, 2), 2: (11, 9)}
 #: gmsh's local edges of the 10-node tet, in the order of its nodes 4..9
@@ -50,7 +54,8 @@ GMSH_TET10_EDGES = ((0, 1), (1, 2), (2, 0), (0, 3), (2, 3), (1, 3))
 
 def gmsh_base_options(h_mm: float) -> dict[str, Any]:
     """The gmsh settings every mesh at size ``h_mm`` shares (uniform and graded)."""
-    return {"h_mm": float(h_mm), "algorithm3d": 1, "optimize": 1, "threads": 1}
+    return {"h_mm": float(h_mm), "algorithm3d": 1, "optimize": 1, "threads": 1,
+            "lc_integration_precision": LC_INTEGRATION_PRECISION}
 
 
 def gmsh_options(h_mm: float) -> dict[str, Any]:
@@ -102,6 +107,7 @@ def _configure(gmsh: Any, h_mm: float, circle: int | None) -> None:
     gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", circle or 0)
     gmsh.option.setNumber("Mesh.Algorithm3D", options["algorithm3d"])
     gmsh.option.setNumber("Mesh.Optimize", options["optimize"])
+    gmsh.option.setNumber("Mesh.LcIntegrationPrecision", options["lc_integration_precision"])
 
 
 def _triangles(gmsh: Any, surfaces: list[int], index: NDArray, tri_type: int) -> NDArray:

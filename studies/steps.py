@@ -18,13 +18,15 @@ recomputed, with a warning. Pickle entries (``.pkl``) of older versions are igno
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib.util
 import io
 import json
 import logging
-from collections.abc import Callable, Mapping, Sequence
-from dataclasses import fields
+import time
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from dataclasses import asdict, dataclass, fields
 from functools import cache
 from pathlib import Path
 from typing import Any, TypeVar
@@ -156,12 +158,36 @@ def read_entry(json_path: Path, name: str, key: str) -> Any:
     return decode(structure, arrays)
 
 
+@dataclass(frozen=True)
+class StepCost:
+    """What one step of a run took."""
+
+    name: str  #: the step
+    loaded: bool  #: loaded from the cache (else computed)
+    wall_s: float  #: wall time [s]
+    cpu_s: float  #: CPU time of this process, every thread [s]
+    peak_rss_gb: float  #: the process's peak resident memory at the step's end [GB]
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON form."""
+        return asdict(self)
+
+
+def peak_rss_gb() -> float:
+    """This process's peak resident memory so far [GB] (``VmHWM``; 0 where unknown)."""
+    try:
+        text = Path("/proc/self/status").read_text()
+        return int(text.split("VmHWM:")[1].split()[0]) * 1024 / 1e9
+    except (OSError, IndexError, ValueError):
+        return 0.0
+
+
 class StepCache:
     """Run steps once; later runs with the same key load the stored result.
 
     ``computed`` and ``loaded`` list the step names of this cache object's run, in order, so a
     caller (or a test) can see what was recomputed; ``rejected`` the steps whose entry existed
-    but was damaged (and so were recomputed).
+    but was damaged (and so were recomputed); ``costs`` what each step took.
     """
 
     def __init__(self, root: str | Path) -> None:
@@ -169,6 +195,7 @@ class StepCache:
         self.computed: list[str] = []
         self.loaded: list[str] = []
         self.rejected: list[str] = []
+        self.costs: list[StepCost] = []
 
     def path(self, name: str, key: str) -> Path:
         """File of the entry for ``name`` with ``key``."""
@@ -189,6 +216,24 @@ class StepCache:
         code
             Modules whose source the result depends on.
         """
+        with self.timed(name):
+            return self._run(name, fn, inputs, code)
+
+    @contextlib.contextmanager
+    def timed(self, name: str) -> Iterator[None]:
+        """Record the block's cost in :attr:`costs` as step ``name`` (also work that is not
+        cached, such as writing the report)."""
+        wall, cpu = time.perf_counter(), time.process_time()
+        try:
+            yield
+        finally:
+            self.costs.append(StepCost(
+                name=name, loaded=bool(self.loaded) and self.loaded[-1] == name,
+                wall_s=time.perf_counter() - wall, cpu_s=time.process_time() - cpu,
+                peak_rss_gb=peak_rss_gb()))
+
+    def _run(self, name: str, fn: Callable[[], T], inputs: Mapping[str, Any],
+             code: Sequence[str]) -> tuple[T, str]:
         key = step_key(name, inputs, code)
         path = self.path(name, key)
         if path.exists():

@@ -44,7 +44,7 @@ from chisel.studies.paper import PaperResult
 from chisel.studies.report.figures import Figures, RenderedModes
 from chisel.studies.report.output import context
 from chisel.studies.report.render import RenderSet
-from chisel.studies.steps import StepCache, source_inputs
+from chisel.studies.steps import StepCache, StepCost, source_inputs
 
 log = logging.getLogger(__name__)
 
@@ -132,12 +132,14 @@ class StudyMeta:
     seconds: float  #: wall time [s]
     steps_computed: tuple[str, ...]  #: steps run now
     steps_loaded: tuple[str, ...]  #: steps loaded from the cache
+    costs: tuple[StepCost, ...] = ()  #: what each step took, and writing the pictures
 
     def to_dict(self) -> dict[str, Any]:
         """JSON form (the parameters and options are in the context block)."""
         return {"quick": self.options.quick, "seconds": self.seconds,
                 "steps_computed": list(self.steps_computed),
-                "steps_loaded": list(self.steps_loaded)}
+                "steps_loaded": list(self.steps_loaded),
+                "costs": [c.to_dict() for c in self.costs]}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -279,13 +281,16 @@ def run_study(source: SolidSource, options: StudyOptions, *, cache: StepCache,
     finest.clear()
     checks = None
     if options.method_checks:
-        checks = convergence_3d(source, options.sweep_options(), cache=cache)
-    pictures = write_renders(renders, out, gif=options.gif)
-    figures = write_figures(source.params, paper=paper, conv1d=conv1d, comparison=comparison,
-                            gauge=gauge, out=out)
+        with cache.timed("method-checks"):
+            checks = convergence_3d(source, options.sweep_options(), cache=cache)
+    with cache.timed("pictures"):
+        pictures = write_renders(renders, out, gif=options.gif)
+        figures = write_figures(source.params, paper=paper, conv1d=conv1d,
+                                comparison=comparison, gauge=gauge, out=out)
     meta = StudyMeta(options=options, params=source.params,
                      seconds=time.perf_counter() - start,
-                     steps_computed=tuple(cache.computed), steps_loaded=tuple(cache.loaded))
+                     steps_computed=tuple(cache.computed), steps_loaded=tuple(cache.loaded),
+                     costs=tuple(cache.costs))
     return StudyResult(meta=meta, source=source.describe(), paper=paper,
                        beside_paper=() if paper is not None else beside_paper(comparison),
                        convergence_1d=conv1d,

@@ -53,10 +53,9 @@ H_RATIO = math.sqrt(2.0)  #: h_{k-1} / h_k: about 2.8× the DOFs per level
 #: estimate was within a factor 1.3 of the true error (tests); 2 covers non-nested noise.
 SAFETY = 2.0
 ORDER_BRACKET = (1.0, 8.0)  #: orders in h an asymptotic sequence may show [-]
-#: Largest order in h used in the estimate. The graded meshes are not nested and their DOFs
-#: grow unevenly, so three levels can overstate the order: on the clamped Ø10 × 25 mm cylinder
-#: (ν = 0.3, axisymmetric P4 reference) the observed order was 4.2 then 3.4 while the true
-#: error fell at order 3.0 then 2.1.
+#: Largest order in h used in the estimate: the graded meshes are not nested and their DOFs
+#: grow unevenly, so three levels can overstate it (the clamped Ø10 × 25 mm cylinder against
+#: its axisymmetric P4 reference: observed 4.2 and 3.4, true 3.0 and 2.1).
 ORDER_CAP = 2.0
 
 
