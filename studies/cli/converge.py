@@ -83,7 +83,8 @@ def run(args: argparse.Namespace, params: ChiselParams) -> int:
 
 #: Sweep3DOptions field -> ``chisel converge`` option
 _SWEEP_3D_OPTIONS = {"h_mm": "h_mm", "orders": "orders", "levels": "levels",
-                     "n_axial": "modes", "base_h_mm": "base_h_mm"}
+                     "n_axial": "modes", "base_h_mm": "base_h_mm",
+                     "max_memory_gb": "max_memory_gb"}
 
 
 def _sweeps(args: argparse.Namespace, params: ChiselParams) -> tuple[list, object]:
@@ -106,8 +107,8 @@ def _sweeps(args: argparse.Namespace, params: ChiselParams) -> tuple[list, objec
     source = opts.source_from(args, params)
     from chisel.studies.memory import memory_bound
 
+    args.max_memory_gb = memory_bound(args.max_memory_gb)  # the machine's, if not given
     options = opts.options_from(Sweep3DOptions, args, _SWEEP_3D_OPTIONS,
-                                max_memory_gb=memory_bound(args.max_memory_gb),
                                 mesh_cache=opts.mesh_cache(args))
     result = convergence_3d(source, options, cache=StepCache(args.cache or args.out / ".cache"))
     return list(result.sweeps), result.geometry

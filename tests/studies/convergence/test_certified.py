@@ -225,7 +225,7 @@ def test_compare_certifies_by_default(argv, rtol):
     from chisel.studies.compare import STUDY_RTOL
     from chisel.studies.convergence.certified import CertifyOptions
 
-    options = compare_options(build_parser().parse_args(argv), 6.0)
+    options = compare_options(build_parser(argv).parse_args(argv), 6.0)
     if rtol is None:
         assert options.h_mm == 3.0  # one graded level, no error bar
     else:
@@ -235,9 +235,9 @@ def test_compare_certifies_by_default(argv, rtol):
     coarse = [*argv, "--h0-mm", "12"]
     if rtol is None:  # nothing certified: the level option is refused, not ignored
         with pytest.raises(ValueError, match="--no-certify"):
-            compare_options(build_parser().parse_args(coarse), 6.0)
+            compare_options(build_parser(coarse).parse_args(coarse), 6.0)
     else:
-        assert compare_options(build_parser().parse_args(coarse), 6.0).certify.h0_mm == 12.0
+        assert compare_options(build_parser(coarse).parse_args(coarse), 6.0).certify.h0_mm == 12.0
 
 
 @pytest.mark.parametrize("argv", [["modes", "--model", "3d", "--h0-mm", "4"],
