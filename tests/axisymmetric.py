@@ -11,6 +11,8 @@ cylinder is within 4e-7 of the 24 × 72, g = 3 solve.
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 
@@ -33,6 +35,69 @@ def clamped_cylinder_hz(*, radius: float, length: float, youngs_modulus: float,
 
     def strains(u, r):
         return (u.grad[0][0], u.grad[1][1], u[0] / r, u.grad[0][1] + u.grad[1][0])
+
+    @BilinearForm
+    def stiffness(u, v, w):
+        a, b = strains(u, w.x[0]), strains(v, w.x[0])
+        return (lam * (a[0] + a[1] + a[2]) * (b[0] + b[1] + b[2])
+                + 2 * mu * (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) + mu * a[3] * b[3]) * w.x[0]
+
+    @BilinearForm
+    def mass(u, v, w):
+        return rho * (u[0] * v[0] + u[1] * v[1]) * w.x[0]
+
+    basis = Basis(m, ElementVector(ElementTriP4()), intorder=8)
+    K, M = asm(stiffness, basis), asm(mass, basis)
+    fixed = np.concatenate([basis.get_dofs(lambda x: np.isclose(x[1], 0.0)).all(),
+                            basis.get_dofs(lambda x: np.isclose(x[0], 0.0)).all("u^1")])
+    free = np.setdiff1d(np.arange(basis.N), fixed)
+    w2 = eigsh(K[free][:, free], k=n_modes, M=M[free][:, free], sigma=0, which="LM")[0]
+    return np.sqrt(np.sort(w2)) / (2 * np.pi)
+
+
+def _two_sided(n: int, a: float, b: float, power: float) -> np.ndarray:
+    """n cells on [a, b], graded geometrically (x = t^power) toward both ends."""
+    half = np.linspace(0.0, 1.0, n // 2 + 1) ** power * 0.5
+    t = np.concatenate([half, 1.0 - half[::-1][1:]]) if n % 2 == 0 else np.concatenate(
+        [half, 1.0 - half[::-1]])
+    return a + (b - a) * np.unique(t)
+
+
+def stepped_cylinder_hz(*, z_mm: list[float], radii_mm: list[float], youngs_modulus: float,
+                        poisson_ratio: float, density: float, n_modes: int = 4,
+                        cells_per_mm: float = 0.5, radial_cells: int = 6,
+                        power: float = 2.0) -> np.ndarray:
+    """The lowest ``n_modes`` axisymmetric frequencies [Hz] of coaxial cylinders stacked along
+    z (section i: z_mm[i] to z_mm[i + 1], radius radii_mm[i]), clamped at z = 0.
+
+    One tensor grid over every radius and every section end, each interval graded toward
+    both its ends (so toward every re-entrant corner and the clamp rim), the cells outside
+    the solid dropped: a conforming P4 mesh of the stepped meridian. With the defaults the
+    error budget's stepped cylinder is within 1.4e-5 of the solve with twice the cells each
+    way, the uniform one within 1e-6.
+    """
+    from scipy.sparse.linalg import eigsh
+    from skfem import Basis, BilinearForm, ElementTriP4, ElementVector, MeshTri, asm
+
+    r_breaks = sorted({0.0, *radii_mm})
+    r = np.unique(np.concatenate([_two_sided(radial_cells, a, b, power)
+                                  for a, b in itertools.pairwise(r_breaks)]))
+    z = np.unique(np.concatenate([
+        _two_sided(max(4, 2 * round(cells_per_mm * (b - a) / 2)), a, b, power)
+        for a, b in itertools.pairwise(z_mm)]))
+    full = MeshTri.init_tensor(r * 1e-3, z * 1e-3)
+    centre = full.p[:, full.t].mean(axis=1) * 1e3  # cell centroids [mm]
+    section = np.clip(np.searchsorted(z_mm, centre[1]) - 1, 0, len(radii_mm) - 1)
+    keep = centre[0] < np.asarray(radii_mm)[section]
+    used = np.unique(full.t[:, keep])
+    index = np.full(full.p.shape[1], -1)
+    index[used] = np.arange(len(used))
+    m = MeshTri(full.p[:, used], index[full.t[:, keep]])
+    e, nu, rho = youngs_modulus, poisson_ratio, density
+    lam, mu = e * nu / ((1 + nu) * (1 - 2 * nu)), e / (2 * (1 + nu))
+
+    def strains(u, rr):
+        return (u.grad[0][0], u.grad[1][1], u[0] / rr, u.grad[0][1] + u.grad[1][0])
 
     @BilinearForm
     def stiffness(u, v, w):
