@@ -20,8 +20,12 @@ Every solve runs in a fresh process. The machine may be shared: the load
 average is printed before and after; run with ``--repeat 3`` for medians and read the times
 with that caveat. The targets are printed beside the figures.
 
-Run: ``.venv/bin/python benchmarks/bench_certified.py [--rtol 5e-4] [--repeat 1]
-[--skip-uniform]``
+``--solid`` picks another solid (``nominal``, ``stepped_cylinder``, or a STEP file): the
+error bars are then checked on chisels they were not tuned on (``--fine 1 --skip-uniform``:
+CalculiX one graded level finer than ours, the bar against the distance to it).
+
+Run: ``.venv/bin/python benchmarks/bench_certified.py [--solid drawing] [--rtol 5e-4]
+[--repeat 1] [--fine N] [--skip-uniform]``
 """
 
 from __future__ import annotations
@@ -38,19 +42,22 @@ from harness import load_line, median_runs, peak_mb, spawn
 HERE = Path(__file__).resolve()
 
 
-def _source():
+def _source(solid: str):
+    """The solid: a parametric kind (``drawing``, ``nominal``, ...) or a STEP file."""
     from chisel.geometry import ChiselParams
-    from chisel.geometry.source import parametric_source
+    from chisel.geometry.source import parametric_source, step_source
 
-    return parametric_source(ChiselParams())
+    if solid.lower().endswith((".step", ".stp")):
+        return step_source(solid, ChiselParams())
+    return parametric_source(ChiselParams(), solid)
 
 
-def child_ours(rtol: float, cache: str) -> dict:
+def child_ours(solid: str, rtol: float, cache: str) -> dict:
     """One certified run (what ``chisel modes --model 3d --rtol`` does), timed."""
     from chisel.studies.convergence.certified import CertifyOptions, certify_axial
 
     start = time.perf_counter()
-    result = certify_axial(_source(), options=CertifyOptions(rtol=rtol), cache_dir=cache)
+    result = certify_axial(_source(solid), options=CertifyOptions(rtol=rtol), cache_dir=cache)
     return {"wall_s": time.perf_counter() - start, "peak_mb": peak_mb(),
             **result.frequencies.to_dict()}
 
@@ -68,7 +75,7 @@ def _ccx(m, n_modes: int) -> dict:
             "frequencies_hz": run.frequencies_hz.tolist()}
 
 
-def child_ccx(h_mm: float, graded: bool, cache: str) -> dict:
+def child_ccx(solid: str, h_mm: float, graded: bool, cache: str) -> dict:
     """Our classification, then CalculiX for as many modes, on the curved gmsh mesh of
     ``h_mm`` (graded like ours, or uniform); its axial modes are ours by index (same mesh)."""
     from chisel.fem3d.axial import find_axial_modes
@@ -76,7 +83,7 @@ def child_ccx(h_mm: float, graded: bool, cache: str) -> dict:
     from chisel.fem3d.mesh import skfem_mesh
     from chisel.geometry.graded_mesh import Grading, graded_mesh
 
-    source = _source()
+    source = _source(solid)
     m = skfem_mesh(graded_mesh(source, h_mm=h_mm, grading=Grading() if graded else None,
                                cache_dir=cache))
     found = find_axial_modes(m, Material.from_params(source.params))
@@ -86,12 +93,12 @@ def child_ccx(h_mm: float, graded: bool, cache: str) -> dict:
                   found.axial_frequencies_hz.tolist(), "h_mm": h_mm}
 
 
-def ccx_to_accuracy(cache: str, stop: float, max_dofs: int) -> list[dict]:
+def ccx_to_accuracy(solid: str, cache: str, stop: float, max_dofs: int) -> list[dict]:
     """CalculiX on uniform meshes until the four frequencies move by ≤ ``stop``."""
     rows: list[dict] = []
     h = 6.0
     while True:
-        rows.append(spawn(HERE, "ccx", str(h), "uniform", cache))
+        rows.append(spawn(HERE, "ccx", solid, str(h), "uniform", cache))
         if len(rows) >= 2:
             change = max(abs(a / b - 1) for a, b in zip(rows[-1]["axial_hz"],
                                                           rows[-2]["axial_hz"], strict=True))
@@ -139,7 +146,8 @@ def report_fine(ours: dict, fine: list[dict]) -> str:
         for c, f, e in zip(r["axial_hz"], ours["frequencies_hz"], ours["errors_hz"],
                            strict=True):
             where = "inside" if abs(c - f) <= e else "OUTSIDE"
-            cells.append(f"{c:.2f} ({(c - f) / e:+.2f} ε, {where})")
+            cells.append(f"{c:.2f} ({(c - f) / e:+.2f} ε, {where}; bar / distance "
+                         f"{e / max(abs(c - f), 1e-12):.1f})")
         lines.append(f"  h {r['h_mm']:.3g} mm, {r['dofs']} dofs, {r['wall_s']:.1f} s, "
                      f"{r['peak_mb']:.0f} MB: " + "; ".join(cells))
         lines.append("    ours on that mesh " + " ".join(f"{f:.2f}" for f in r["ours_hz"])
@@ -167,6 +175,8 @@ def report_uniform(ours: dict, uniform: list[dict]) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--solid", default="drawing",
+                        help="a parametric kind (drawing, nominal, ...) or a STEP file")
     parser.add_argument("--rtol", type=float, default=5e-4)
     parser.add_argument("--skip-uniform", action="store_true",
                         help="skip the CalculiX uniform sequence (the long part)")
@@ -182,24 +192,29 @@ def main() -> None:
     args = parser.parse_args()
     if args.child:
         kind, *rest = args.child
-        data = {"ours": lambda: child_ours(float(rest[0]), rest[1]),
-                "ccx": lambda: child_ccx(float(rest[0]), rest[1] == "graded", rest[2])}[kind]()
+        solid, *rest = rest
+        data = {"ours": lambda: child_ours(solid, float(rest[0]), rest[1]),
+                "ccx": lambda: child_ccx(solid, float(rest[0]), rest[1] == "graded",
+                                         rest[2])}[kind]()
         print(json.dumps(data))
         return
     cache = args.cache or tempfile.mkdtemp(prefix="bench_certified_cache_")
     if not args.cache:
-        spawn(HERE, "ours", str(args.rtol), cache)  # builds the mesh cache
+        spawn(HERE, "ours", args.solid, str(args.rtol), cache)  # builds the mesh cache
+    print(f"solid: {args.solid}")
     print(load_line("before"), flush=True)
-    ours = median_runs(HERE, args.repeat, "ours", str(args.rtol), cache)
+    ours = median_runs(HERE, args.repeat, "ours", args.solid, str(args.rtol), cache)
     print(report_ours(ours), flush=True)
     finest = ours["levels"][-1]["h_mm"]
-    print(report_same(ours, spawn(HERE, "ccx", str(finest), "graded", cache)), flush=True)
+    print(report_same(ours, spawn(HERE, "ccx", args.solid, str(finest), "graded", cache)),
+          flush=True)
     if args.fine:
-        fine = [spawn(HERE, "ccx", str(finest / math.sqrt(2.0) ** j), "graded", cache)
+        fine = [spawn(HERE, "ccx", args.solid, str(finest / math.sqrt(2.0) ** j), "graded",
+                      cache)
                 for j in range(1, args.fine + 1)]
         print(report_fine(ours, fine), flush=True)
     if not args.skip_uniform:
-        uniform = ccx_to_accuracy(cache, args.stop, args.max_dofs)
+        uniform = ccx_to_accuracy(args.solid, cache, args.stop, args.max_dofs)
         print(report_uniform(ours, uniform), flush=True)
     print(load_line("after"), flush=True)
 
