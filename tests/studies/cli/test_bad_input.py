@@ -8,7 +8,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import meshio
@@ -237,23 +236,22 @@ def test_ctrl_c_in_the_eigen_solve_exits_130(tmp_path):
     assert "Traceback" not in err
 
 
-def test_a_ctrl_c_that_surfaces_as_another_error_is_an_interruption(monkeypatch, capsys):
+def test_a_ctrl_c_that_surfaces_as_another_error_is_an_interruption():
     """A SIGINT inside a C extension's import surfaces as ``ImportError: initialization
-    failed``; it is still reported as an interruption (130), not an internal failure."""
-    import chisel.studies.cli.params as command
-
-    def interrupted_import(args, params):
-        try:
-            os.kill(os.getpid(), signal.SIGINT)
-            time.sleep(5)  # the handler raises KeyboardInterrupt here
-        except KeyboardInterrupt:
-            raise ImportError("initialization failed") from None
-        return 0
-
-    monkeypatch.setattr(command, "run", interrupted_import)
-    assert main(["params"]) == 130
-    assert capsys.readouterr().err.strip() == \
-        "chisel params: interrupted; rerun the same command to resume"
+    failed``; it is still reported as an interruption (130), not an internal failure. (In a
+    fresh process: a test runner's worker handles SIGINT its own way.)"""
+    code = ("import os, signal, sys, time; import chisel.studies.cli.params as c\n"
+            "def run(args, params):\n"
+            "    try:\n"
+            "        os.kill(os.getpid(), signal.SIGINT); time.sleep(5)\n"
+            "    except KeyboardInterrupt:\n"
+            "        raise ImportError('initialization failed') from None\n"
+            "c.run = run\n"
+            "from chisel.studies.cli import main; sys.exit(main(['params']))")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=60)
+    assert proc.returncode == 130, proc.stderr
+    assert proc.stderr.strip() == "chisel params: interrupted; rerun the same command to resume"
 
 
 def test_a_closed_stdout_pipe_ends_quietly():

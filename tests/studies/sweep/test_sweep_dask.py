@@ -42,7 +42,14 @@ SMALL = {"sweep": {"design": "grid", "models": ["1d", "3d"], "h_mm": 12.0, "case
                                   "tip_length_mm": [25.0, 35.0], "kind": ["nominal"]}}}
 ONE_D = ("f15_hz", "f1d_hz", "xi_15", "xi_1d")
 THREE_D = ("f3d_hz", "f3d_error_hz", "gap15_rel", "gap1d_rel", "xi_3d", "neighbour_hz")
-INTERRUPTED = 600  #: cases of the interrupted sweep: ~2–3 s of 1D work, so Ctrl-C lands mid-run
+INTERRUPTED = 600  #: cases of the interrupted sweep
+#: Each of its cases made this much slower [s] (a 1D case takes ~3 ms), so that Ctrl-C lands
+#: mid-run on a fast machine too: 600 cases then take at least 6 s.
+CASE_DELAY_S = 0.01
+#: The interrupted sweep: ``chisel sweep`` with every case delayed by CASE_DELAY_S
+SLOW_SWEEP = ("import sys, time; import chisel.studies.sweep.case as c; real = c.run_case; "
+              "c.run_case = lambda *a, **k: (time.sleep({delay}), real(*a, **k))[1]; "
+              "from chisel.studies.cli import main; sys.exit(main(sys.argv[1:]))")
 
 
 @pytest.fixture(scope="module")
@@ -140,8 +147,9 @@ def test_an_interrupted_sweep_resumes_from_its_cache(tmp_path):
                     '[sweep.parameters]\nram_length_mm = { min = 120.0, max = 160.0 }\n'
                     'tip_length_mm = { min = 20.0, max = 40.0 }\n')
     out = tmp_path / "out"
-    proc = subprocess.Popen([sys.executable, "-m", "chisel", "sweep", str(spec), "--out",
-                             str(out), "--workers", "0", "--chunk-size", "5", "--quiet"])
+    proc = subprocess.Popen([sys.executable, "-c", SLOW_SWEEP.format(delay=CASE_DELAY_S),
+                             "sweep", str(spec), "--out", str(out), "--workers", "0",
+                             "--chunk-size", "5", "--quiet"])
     try:
         _wait_for_cases(out / "cases", 10)
         proc.send_signal(signal.SIGINT)
