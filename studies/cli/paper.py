@@ -46,8 +46,12 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
     p.set_defaults(func=run_paper)
 
     c = sub.add_parser("calibrate", parents=[common], help=summary("calibrate"))
-    c.add_argument("--fit", nargs="+", default=list(DEFAULT_FIT), metavar="NAME")
-    c.add_argument("--targets-hz", type=float, nargs="+", default=list(TABLE1_HZ), metavar="F")
+    c.add_argument("--fit", nargs="+", default=list(DEFAULT_FIT), metavar="NAME",
+                   help=f"parameters fitted (default {' '.join(DEFAULT_FIT)}; see chisel "
+                        "params)")
+    c.add_argument("--targets-hz", type=float, nargs="+", default=list(TABLE1_HZ), metavar="F",
+                   help="target natural frequencies [Hz], lowest first (default the paper's "
+                        "Table 1 measured ones)")
     c.add_argument("--rod", choices=[str(r) for r in CalibrationRod], default=None,
                    help="the rod fitted: paper (its 15 elements, nominal areas; the default), "
                         "converged (1 mm elements, nominal areas), informed (the solid "
