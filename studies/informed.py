@@ -27,9 +27,10 @@ from __future__ import annotations
 
 import logging
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from chisel.fem1d import rod_modes
@@ -40,6 +41,11 @@ from chisel.geometry.junctions import Region
 from chisel.geometry.slicing import SlicedProfile
 from chisel.geometry.source import SolidSource
 from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    import cadquery as cq
+    from chisel.fem3d.junction_cache import ComplianceCache
+    from chisel.geometry.tetmesh import TetMesh
 
 log = logging.getLogger(__name__)
 
@@ -106,15 +112,16 @@ def check_informed(source: SolidSource) -> None:
                          f"face z = 0), got {length:g} mm")
 
 
-def slab_mesher(shape: Any, region: Region, h_mm: float) -> Any:
+def slab_mesher(shape: cq.Shape | Callable[[], cq.Shape], region: Region, h_mm: float
+                ) -> Callable[[], TetMesh]:
     """A function meshing the region's slab once (graded, curved P2), on first call; ``shape``
     is the solid or a function returning it."""
     from chisel.geometry.graded_mesh import build_graded_mesh
     from chisel.geometry.junctions import slab_of
 
-    made: list[Any] = []
+    made: list[TetMesh] = []
 
-    def mesh() -> Any:
+    def mesh() -> TetMesh:
         if not made:
             solid = shape() if callable(shape) else shape
             made.append(build_graded_mesh(slab_of(solid, region), h_mm=h_mm))
@@ -124,7 +131,8 @@ def slab_mesher(shape: Any, region: Region, h_mm: float) -> Any:
 
 
 def _solve(sliced: SlicedProfile, region: Region, *, clamped: bool, poisson_ratio: float,
-           options: InformedOptions, mesh: Any) -> RegionCompliance:
+           options: InformedOptions, mesh: Callable[[], TetMesh] | None
+           ) -> RegionCompliance:
     from chisel.fem3d.junction import axisymmetric_compliance, solid_compliance
     from chisel.geometry.junctions import region_meridian, region_profile
 
@@ -137,10 +145,10 @@ def _solve(sliced: SlicedProfile, region: Region, *, clamped: bool, poisson_rati
                             fit_spacing=options.solid_h_mm * 1e-3)
 
 
-def region_results(shape: Any, sliced: SlicedProfile, *, poisson_ratio: float,
-                   options: InformedOptions = InformedOptions(),
+def region_results(shape: cq.Shape | Callable[[], cq.Shape], sliced: SlicedProfile, *,
+                   poisson_ratio: float, options: InformedOptions = InformedOptions(),
                    cache_dir: str | Path | None = None,
-                   cache: Any = None) -> tuple[RegionResult, ...]:
+                   cache: ComplianceCache | None = None) -> tuple[RegionResult, ...]:
     """Every region of ``sliced`` with its compliances, cached.
 
     ``shape`` is the solid (cadquery, mm, chisel frame), only meshed for a non-round region
@@ -282,6 +290,22 @@ def _check_modes(n_modes: int, rod: Rod) -> None:
         raise ValueError(f"n_modes must be in [1, {rod.n_dofs}] (the rod's DOFs), got {n_modes}")
 
 
+def _sliced_and_regions(source: SolidSource, options: InformedOptions, n_modes: int,
+                        element_length: float, cache_dir: str | Path | None
+                        ) -> tuple[Rod, tuple[RegionResult, ...]]:
+    """(the sliced rod of ``source``, its regions solved or read from the cache), the source
+    and ``n_modes`` checked first."""
+    from chisel.fem1d.rods import source_sliced_rod
+
+    check_informed(source)
+    base = source_sliced_rod(source, element_length=element_length)
+    _check_modes(n_modes, base)
+    regions = region_results(lambda: source.shape, source.sliced,
+                             poisson_ratio=source.params.poisson_ratio, options=options,
+                             cache_dir=cache_dir)
+    return base, regions
+
+
 def informed_design(source: SolidSource, *, options: InformedOptions = InformedOptions(),
                     n_modes: int = 4, element_length: float = FINE_ELEMENT_LENGTH,
                     cache_dir: str | Path | None = None) -> InformedDesign:
@@ -295,15 +319,10 @@ def informed_design(source: SolidSource, *, options: InformedOptions = InformedO
     -------
     InformedDesign
     """
-    from chisel.fem1d.rods import source_sliced_rod
     from chisel.fem3d.junction_cache import ComplianceCache
 
-    check_informed(source)
-    base = source_sliced_rod(source, element_length=element_length)
-    _check_modes(n_modes, base)
+    base, regions = _sliced_and_regions(source, options, n_modes, element_length, cache_dir)
     sliced, nu = source.sliced, source.params.poisson_ratio
-    regions = region_results(lambda: source.shape, sliced, poisson_ratio=nu, options=options,
-                             cache_dir=cache_dir)
     start = time.perf_counter()
     cached = region_results(lambda: source.shape, sliced, poisson_ratio=nu, options=options,
                             cache=ComplianceCache(cache_dir))
@@ -319,13 +338,6 @@ def informed_hz(source: SolidSource, *, n_modes: int = 4,
                 element_length: float = FINE_ELEMENT_LENGTH,
                 cache_dir: str | Path | None = None) -> NDArray[np.float64]:
     """The informed rod's first ``n_modes`` frequencies [Hz] (no term split: one rod solved)."""
-    from chisel.fem1d.rods import source_sliced_rod
-
-    check_informed(source)
-    base = source_sliced_rod(source, element_length=element_length)
-    _check_modes(n_modes, base)
-    sliced, nu = source.sliced, source.params.poisson_ratio
-    regions = region_results(lambda: source.shape, sliced, poisson_ratio=nu, options=options,
-                             cache_dir=cache_dir)
-    return rod_modes(informed_rod_of(base, sliced, regions, poisson_ratio=nu),
-                     n_modes).frequencies_hz
+    base, regions = _sliced_and_regions(source, options, n_modes, element_length, cache_dir)
+    rod = informed_rod_of(base, source.sliced, regions, poisson_ratio=source.params.poisson_ratio)
+    return rod_modes(rod, n_modes).frequencies_hz

@@ -21,17 +21,15 @@ def _graded(n: int, length: float, power: float, toward_zero: bool) -> np.ndarra
     return t * length if toward_zero else length * (1.0 - t[::-1])
 
 
-def clamped_cylinder_hz(*, radius: float, length: float, youngs_modulus: float,
-                        poisson_ratio: float, density: float, n_modes: int = 2,
-                        cells: tuple[int, int] = (8, 24), power: float = 2.5) -> np.ndarray:
-    """The lowest ``n_modes`` axisymmetric frequencies [Hz] of a cylinder clamped at z = 0."""
-    from scipy.sparse.linalg import eigsh
-    from skfem import Basis, BilinearForm, ElementTriP4, ElementVector, MeshTri, asm
+def _lame(youngs_modulus: float, poisson_ratio: float) -> tuple[float, float]:
+    """Lamé's λ and μ."""
+    e, nu = youngs_modulus, poisson_ratio
+    return e * nu / ((1 + nu) * (1 - 2 * nu)), e / (2 * (1 + nu))
 
-    m = MeshTri.init_tensor(_graded(cells[0], radius, power, False),
-                            _graded(cells[1], length, power, True))
-    e, nu, rho = youngs_modulus, poisson_ratio, density
-    lam, mu = e * nu / ((1 + nu) * (1 - 2 * nu)), e / (2 * (1 + nu))
+
+def _stiffness_form(lam: float, mu: float):
+    """The axisymmetric elasticity form, strains (∂_r u_r, ∂_z u_z, u_r / r, γ_rz), 2π dropped."""
+    from skfem import BilinearForm
 
     def strains(u, r):
         return (u.grad[0][0], u.grad[1][1], u[0] / r, u.grad[0][1] + u.grad[1][0])
@@ -42,17 +40,40 @@ def clamped_cylinder_hz(*, radius: float, length: float, youngs_modulus: float,
         return (lam * (a[0] + a[1] + a[2]) * (b[0] + b[1] + b[2])
                 + 2 * mu * (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) + mu * a[3] * b[3]) * w.x[0]
 
+    return stiffness
+
+
+def _clamped_modes_hz(m, *, youngs_modulus: float, poisson_ratio: float, density: float,
+                      n_modes: int) -> np.ndarray:
+    """The lowest ``n_modes`` frequencies [Hz] of the meridian ``m`` [m] clamped at z = 0
+    (P4; u_r = 0 on the axis)."""
+    from scipy.sparse.linalg import eigsh
+    from skfem import Basis, BilinearForm, ElementTriP4, ElementVector, asm
+
     @BilinearForm
     def mass(u, v, w):
-        return rho * (u[0] * v[0] + u[1] * v[1]) * w.x[0]
+        return density * (u[0] * v[0] + u[1] * v[1]) * w.x[0]
 
     basis = Basis(m, ElementVector(ElementTriP4()), intorder=8)
-    K, M = asm(stiffness, basis), asm(mass, basis)
+    K = asm(_stiffness_form(*_lame(youngs_modulus, poisson_ratio)), basis)
+    M = asm(mass, basis)
     fixed = np.concatenate([basis.get_dofs(lambda x: np.isclose(x[1], 0.0)).all(),
                             basis.get_dofs(lambda x: np.isclose(x[0], 0.0)).all("u^1")])
     free = np.setdiff1d(np.arange(basis.N), fixed)
     w2 = eigsh(K[free][:, free], k=n_modes, M=M[free][:, free], sigma=0, which="LM")[0]
     return np.sqrt(np.sort(w2)) / (2 * np.pi)
+
+
+def clamped_cylinder_hz(*, radius: float, length: float, youngs_modulus: float,
+                        poisson_ratio: float, density: float, n_modes: int = 2,
+                        cells: tuple[int, int] = (8, 24), power: float = 2.5) -> np.ndarray:
+    """The lowest ``n_modes`` axisymmetric frequencies [Hz] of a cylinder clamped at z = 0."""
+    from skfem import MeshTri
+
+    m = MeshTri.init_tensor(_graded(cells[0], radius, power, False),
+                            _graded(cells[1], length, power, True))
+    return _clamped_modes_hz(m, youngs_modulus=youngs_modulus, poisson_ratio=poisson_ratio,
+                             density=density, n_modes=n_modes)
 
 
 def _two_sided(n: int, a: float, b: float, power: float) -> np.ndarray:
@@ -76,8 +97,7 @@ def stepped_cylinder_hz(*, z_mm: list[float], radii_mm: list[float], youngs_modu
     error budget's stepped cylinder is within 1.4e-5 of the solve with twice the cells each
     way, the uniform one within 1e-6.
     """
-    from scipy.sparse.linalg import eigsh
-    from skfem import Basis, BilinearForm, ElementTriP4, ElementVector, MeshTri, asm
+    from skfem import MeshTri
 
     r_breaks = sorted({0.0, *radii_mm})
     r = np.unique(np.concatenate([_two_sided(radial_cells, a, b, power)
@@ -93,29 +113,8 @@ def stepped_cylinder_hz(*, z_mm: list[float], radii_mm: list[float], youngs_modu
     index = np.full(full.p.shape[1], -1)
     index[used] = np.arange(len(used))
     m = MeshTri(full.p[:, used], index[full.t[:, keep]])
-    e, nu, rho = youngs_modulus, poisson_ratio, density
-    lam, mu = e * nu / ((1 + nu) * (1 - 2 * nu)), e / (2 * (1 + nu))
-
-    def strains(u, rr):
-        return (u.grad[0][0], u.grad[1][1], u[0] / rr, u.grad[0][1] + u.grad[1][0])
-
-    @BilinearForm
-    def stiffness(u, v, w):
-        a, b = strains(u, w.x[0]), strains(v, w.x[0])
-        return (lam * (a[0] + a[1] + a[2]) * (b[0] + b[1] + b[2])
-                + 2 * mu * (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) + mu * a[3] * b[3]) * w.x[0]
-
-    @BilinearForm
-    def mass(u, v, w):
-        return rho * (u[0] * v[0] + u[1] * v[1]) * w.x[0]
-
-    basis = Basis(m, ElementVector(ElementTriP4()), intorder=8)
-    K, M = asm(stiffness, basis), asm(mass, basis)
-    fixed = np.concatenate([basis.get_dofs(lambda x: np.isclose(x[1], 0.0)).all(),
-                            basis.get_dofs(lambda x: np.isclose(x[0], 0.0)).all("u^1")])
-    free = np.setdiff1d(np.arange(basis.N), fixed)
-    w2 = eigsh(K[free][:, free], k=n_modes, M=M[free][:, free], sigma=0, which="LM")[0]
-    return np.sqrt(np.sort(w2)) / (2 * np.pi)
+    return _clamped_modes_hz(m, youngs_modulus=youngs_modulus, poisson_ratio=poisson_ratio,
+                             density=density, n_modes=n_modes)
 
 
 def _toward_interior(n: int, a: float, b: float, c: float, power: float) -> np.ndarray:
@@ -139,7 +138,6 @@ def step_compliance(*, radii: tuple[float, float], lengths: tuple[float, float],
     from scipy.sparse.linalg import spsolve
     from skfem import (
         Basis,
-        BilinearForm,
         ElementTriP4,
         ElementVector,
         FacetBasis,
@@ -159,17 +157,8 @@ def step_compliance(*, radii: tuple[float, float], lengths: tuple[float, float],
     m = MeshTri.init_tensor(r, z)
     centre = m.p[:, m.t].mean(axis=1)
     m = m.remove_elements(np.nonzero((centre[0] > r1) & (centre[1] > l0))[0])
-    top, nu = l0 + l1, poisson_ratio
-    lam, mu = nu / ((1 + nu) * (1 - 2 * nu)), 1.0 / (2 * (1 + nu))
-
-    def strains(u, x):
-        return (u.grad[0][0], u.grad[1][1], u[0] / x, u.grad[0][1] + u.grad[1][0])
-
-    @BilinearForm
-    def stiffness(u, v, w):
-        a, b = strains(u, w.x[0]), strains(v, w.x[0])
-        return (lam * (a[0] + a[1] + a[2]) * (b[0] + b[1] + b[2])
-                + 2 * mu * (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) + mu * a[3] * b[3]) * w.x[0]
+    top = l0 + l1
+    stiffness = _stiffness_form(*_lame(1.0, poisson_ratio))
 
     @LinearForm
     def traction(v, w):

@@ -26,20 +26,13 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
                         f"default {STUDY_RTOL:g})")
     c.add_argument("--h-mm", type=float, default=None,
                    help="--no-certify: size of the one graded level [mm] (default 3)")
-    c.add_argument("--no-informed", action="store_true",
-                   help="skip the informed rod (its regions' static solves, cached)")
     opts.add_solid_command_options(c, certify=True, damping=True)
-    opts.add_informed_options(c)
+    opts.add_informed_options(c, optional=True)
     c.set_defaults(func=run)
 
 
 def _informed(args: argparse.Namespace) -> InformedOptions | None:
-    if args.no_informed:
-        if args.region_h_mm is not None:
-            raise ValueError("--region-h-mm sizes the informed rod's regions: it cannot be "
-                             "combined with --no-informed")
-        return None
-    return opts.informed_options(args)
+    return opts.optional_informed_options(args, InformedOptions())
 
 
 def compare_options(args: argparse.Namespace, bound_gb: float) -> CompareOptions:

@@ -192,12 +192,16 @@ def add_solid_command_options(parser: argparse.ArgumentParser, *, certify: bool 
     add_source_options(parser, kind=True, default_kind=default_kind)
 
 
-def add_informed_options(parser: argparse.ArgumentParser) -> None:
-    """``--region-h-mm``: the slab mesh of the informed rod's non-round regions."""
+def add_informed_options(parser: argparse.ArgumentParser, *, optional: bool = False) -> None:
+    """``--region-h-mm``: the slab mesh of the informed rod's non-round regions; with
+    ``optional``, ``--no-informed`` too."""
     from chisel.studies.informed import SOLID_H_RANGE_MM, InformedOptions
 
     lo, hi = SOLID_H_RANGE_MM
     g = parser.add_argument_group("the informed rod (regions solved statically, cached)")
+    if optional:
+        g.add_argument("--no-informed", action="store_true",
+                       help="skip the informed rod (its regions' static solves, cached)")
     g.add_argument("--region-h-mm", type=float, default=None, metavar="MM",
                    help="graded curved P2 mesh size of a non-round region's slab (default "
                         f"{default_of(InformedOptions, 'solid_h_mm'):g} mm, in [{lo:g}, "
@@ -209,3 +213,15 @@ def informed_options(args: argparse.Namespace) -> InformedOptions:
     from chisel.studies.informed import InformedOptions
 
     return options_from(InformedOptions, args, {"solid_h_mm": "region_h_mm"})
+
+
+def optional_informed_options(args: argparse.Namespace, default: InformedOptions
+                              ) -> InformedOptions | None:
+    """The informed rod's options of a command with ``--no-informed`` (None: skipped),
+    ``default`` where ``--region-h-mm`` is not given."""
+    if args.no_informed:
+        if args.region_h_mm is not None:
+            raise ValueError("--region-h-mm sizes the informed rod's regions: it cannot be "
+                             "combined with --no-informed")
+        return None
+    return default if args.region_h_mm is None else informed_options(args)

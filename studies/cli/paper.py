@@ -64,6 +64,7 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
     _elements(c)
     opts.add_certify_options(c)
     opts.add_memory_option(c)
+    opts.add_mesh_cache_option(c)
     opts.add_informed_options(c)
     c.set_defaults(func=run_calibrate)
 
@@ -140,12 +141,13 @@ def run_calibrate(args: argparse.Namespace, params: ChiselParams) -> int:
     options = calibration_options(args)
     certify = _verify_options(args, params, options) if args.verify_3d else None
     result = calibrate(parametric_source(params, options.kind).params,
-                       targets_hz=args.targets_hz, fit=args.fit, options=options)
+                       targets_hz=args.targets_hz, fit=args.fit, options=options,
+                       cache_dir=opts.mesh_cache(args))
     verified = None
     if certify is not None:
         from chisel.studies.calibrate import verify_3d
 
-        verified = verify_3d(result, certify=certify)
+        verified = verify_3d(result, certify=certify, cache_dir=opts.mesh_cache(args))
     data = result.to_dict() | {"verify_3d": None if verified is None else verified.to_dict()}
     if args.json:
         print_json(args, data)

@@ -30,10 +30,8 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
                         "sweep (minutes; `chisel converge --model 3d` alone)")
     s.add_argument("--cache", type=Path, default=None,
                    help="step cache for resuming (default: OUT/.cache)")
-    s.add_argument("--no-informed", action="store_true",
-                   help="skip the informed rod (its regions' static solves, cached)")
     opts.add_solid_command_options(s, certify=True, damping=True)
-    opts.add_informed_options(s)
+    opts.add_informed_options(s, optional=True)
     s.set_defaults(func=run)
 
 
@@ -48,11 +46,7 @@ def study_options(args: argparse.Namespace) -> StudyOptions:
     certify = opts.options_from(type(preset.certify), argparse.Namespace(**given),
                            {k: k for k in given}, **{k: v for k, v in vars(preset.certify).items()
                                                      if k not in given})
-    if args.no_informed and args.region_h_mm is not None:
-        raise ValueError("--region-h-mm sizes the informed rod's regions: it cannot be "
-                         "combined with --no-informed")
-    informed = None if args.no_informed else preset.informed if args.region_h_mm is None \
-        else opts.informed_options(args)
+    informed = opts.optional_informed_options(args, preset.informed)
     return replace(preset, certify=certify, method_checks=args.method_checks, informed=informed,
                    damping=opts.damping_options(args), max_memory_gb=args.max_memory_gb,
                    mesh_cache=opts.mesh_cache(args))

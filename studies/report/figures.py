@@ -12,11 +12,23 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from chisel.studies.convergence.richardson import CONVERGED_REL, ConvergenceResult
 from chisel.studies.report.output import save_figure, write_text
+
+if TYPE_CHECKING:
+    from chisel.fem1d import Rod
+    from chisel.geometry import ChiselParams
+    from chisel.geometry.slicing import SlicedProfile
+    from chisel.studies.comparison import Comparison
+    from chisel.studies.convergence.certified import CertifiedFrequencies
+    from chisel.studies.damping_law import DampingLaw
+    from chisel.studies.measurement import Measurement3D
+    from chisel.studies.paper import PaperResult
+    from chisel.studies.report.render import RenderSet
+    from matplotlib.figure import Figure
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -66,7 +78,7 @@ class Figures:
                 "fig6_3d": self.fig6_3d, "area": self.area}
 
 
-def write_renders(renders: Any, out: Path, *, gif: bool) -> RenderedModes:
+def write_renders(renders: RenderSet, out: Path, *, gif: bool) -> RenderedModes:
     """PNG per mode of ``renders`` (a :class:`chisel.studies.report.render.RenderSet`), an optional
     GIF of the first axial mode, every computed mode as a ParaView PVD, the HTML viewer."""
     from chisel.studies.report.paraview import write_mode_collection
@@ -93,8 +105,9 @@ def write_renders(renders: Any, out: Path, *, gif: bool) -> RenderedModes:
     return RenderedModes(modes=tuple(rows), gif=animation, vtu=vtu, viewer="viewer.html")
 
 
-def write_figures(params: Any, *, paper: Any, conv1d: ConvergenceResult, comparison: Any,
-                  gauge: Any, out: Path) -> Figures:
+def write_figures(params: ChiselParams, *, paper: PaperResult | None,
+                  conv1d: ConvergenceResult, comparison: Comparison,
+                  gauge: tuple[Measurement3D, ...] | None, out: Path) -> Figures:
     """Every figure of a study, drawn from its typed results.
 
     ``paper``: a :class:`chisel.studies.paper.PaperResult` (None: no Fig. 6);
@@ -121,7 +134,7 @@ def write_figures(params: Any, *, paper: Any, conv1d: ConvergenceResult, compari
                    area=_area_figure(comparison.profile, out))
 
 
-def _paper_figure(paper: Any, out: Path) -> str:
+def _paper_figure(paper: PaperResult, out: Path) -> str:
     """Fig. 6 of the paper reproduced."""
     from chisel.studies.paper import PAPER
     from chisel.studies.report.plots import strain_figure
@@ -132,7 +145,7 @@ def _paper_figure(paper: Any, out: Path) -> str:
     return "fig6.png"
 
 
-def _gauge_strain_figure(rod: Any, law: Any, out: Path) -> str:
+def _gauge_strain_figure(rod: Rod, law: DampingLaw, out: Path) -> str:
     """The gauge strain of ``rod`` (a :class:`chisel.fem1d.Rod`) after an impact under
     ``law`` (a :class:`chisel.studies.damping_law.DampingLaw`)."""
     from chisel.fem1d import gauge_strain_response
@@ -145,7 +158,7 @@ def _gauge_strain_figure(rod: Any, law: Any, out: Path) -> str:
     return "gauge_strain.png"
 
 
-def _area_figure(sliced: Any, out: Path) -> str:
+def _area_figure(sliced: SlicedProfile, out: Path) -> str:
     """A(z) of a :class:`chisel.geometry.slicing.SlicedProfile`, its sections shaded."""
     import chisel.studies.report.plots  # noqa: F401  (selects the Agg backend)
     import matplotlib.pyplot as plt
@@ -170,7 +183,7 @@ def _area_figure(sliced: Any, out: Path) -> str:
     return "area.png"
 
 
-def _gauge_3d_figure(records: Any, out: Path) -> str:
+def _gauge_3d_figure(records: tuple[Measurement3D, ...], out: Path) -> str:
     """The Fig. 6 3D panel of the centred and eccentric records."""
     from chisel.studies.report.measurement_figure import measurement_figure
 
@@ -181,7 +194,7 @@ def _gauge_3d_figure(records: Any, out: Path) -> str:
     return "fig6_3d.png"
 
 
-def error_figure(results: Sequence[ConvergenceResult], *, title: str) -> Any:
+def error_figure(results: Sequence[ConvergenceResult], *, title: str) -> Figure:
     """Log-log |f − f∞|/f∞ against DOFs, one line per (sweep, mode), with the theory slope.
 
     The theory line for DOFs ∝ h^{-d} (d = 1 for the rod, 3 for tets) has slope −p/d.
@@ -213,7 +226,7 @@ def error_figure(results: Sequence[ConvergenceResult], *, title: str) -> Any:
     return fig
 
 
-def certified_figure(certified: Any, *, title: str) -> Any:
+def certified_figure(certified: CertifiedFrequencies, *, title: str) -> Figure:
     """Each certified level's axial frequencies against the certified value, with the error
     bar as a band: f_k / f_cert − 1 against DOFs, one line per mode (``certified``: a
     :class:`chisel.studies.convergence.certified.CertifiedFrequencies`). Unsaved."""

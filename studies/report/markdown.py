@@ -12,58 +12,63 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING
 
 from chisel.studies.comparison import RodName
 from chisel.studies.convergence.richardson import CONVERGED_REL, ConvergenceResult
 from chisel.studies.paper import PAPER, discrepancies, rel
+
+if TYPE_CHECKING:
+    from chisel.geometry import ChiselParams
+    from chisel.studies.comparison import AxialRow, Comparison
+    from chisel.studies.study import StudyResult
 
 ROD_TITLES = {RodName.PAPER: "paper's 15-element rod", RodName.NOMINAL: "converged nominal rod",
               RodName.SLICED: "sliced rod",
               RodName.INFORMED: "informed rod"}  #: the rods as the report names them
 
 
-def _missing(value: Any) -> bool:
+def _missing(value: float | None) -> bool:
     return value is None or not math.isfinite(float(value))
 
 
-def num(value: Any, digits: int = 1) -> str:
+def num(value: float | None, digits: int = 1) -> str:
     """A number with ``digits`` decimals ("n/a" for a missing value)."""
     return "n/a" if _missing(value) else f"{float(value):.{digits}f}"
 
 
-def pct(value: Any, digits: int = 2, *, signed: bool = True) -> str:
+def pct(value: float | None, digits: int = 2, *, signed: bool = True) -> str:
     """A relative value as a (signed) percentage with ``digits`` decimals."""
     sign = "+" if signed else ""
     return "n/a" if _missing(value) else f"{100.0 * float(value):{sign}.{digits}f} %"
 
 
-def sci(value: Any) -> str:
+def sci(value: float | None) -> str:
     """Three significant digits."""
     return "n/a" if _missing(value) else f"{float(value):.3g}"
 
 
-def table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
+def table(header: Sequence[str], rows: Sequence[Sequence[object]]) -> str:
     """A markdown table."""
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(map(str, r)) + " |" for r in rows]
     return "\n".join(lines)
 
 
-def _rods(c: Any) -> list[RodName]:
+def _rods(c: Comparison) -> list[RodName]:
     return [r for r in RodName if c.rods[r] is not None]
 
 
-def _f3d(a: Any) -> str:
+def _f3d(a: AxialRow) -> str:
     return num(a.f3d_hz) if a.f3d_error_hz is None else f"{num(a.f3d_hz)} ± {num(a.f3d_error_hz)}"
 
 
-def _gap(a: Any, rod: RodName) -> str:
+def _gap(a: AxialRow, rod: RodName) -> str:
     error = a.gap_error(rod)
     return pct(a.gap(rod), 3) + ("" if error is None else f" ± {pct(error, 3, signed=False)}")
 
 
-def _findings(r: Any) -> list[str]:
+def _findings(r: StudyResult) -> list[str]:
     """The conclusions in words, before any table."""
     c = r.compare
     cert = c.certified
@@ -104,7 +109,7 @@ def _findings(r: Any) -> list[str]:
     return ["## What it finds", "\n".join(out)]
 
 
-def parameters_table(params: Any, *, step: bool) -> tuple[str, str]:
+def parameters_table(params: ChiselParams, *, step: bool) -> tuple[str, str]:
     """(a sentence, the parameter table): those that differ from the default first; of a
     STEP solid only the material and the gauge (its dimensions come from the file)."""
     from chisel.geometry import parameter_table
@@ -121,7 +126,7 @@ def parameters_table(params: Any, *, step: bool) -> tuple[str, str]:
     return intro, table(["parameter", "value", "default", "unit", ""], lines)
 
 
-def _solid_section(r: Any) -> list[str]:
+def _solid_section(r: StudyResult) -> list[str]:
     c, s = r.compare, r.source
     intro, params = parameters_table(r.meta.params, step=s.step is not None)
     if s.step is not None:
@@ -148,7 +153,7 @@ def _solid_section(r: Any) -> list[str]:
 USED_BY_STEP = ("youngs_modulus_pa", "density_kg_m3", "poisson_ratio", "gauge_from_impact_mm")
 
 
-def solve_sentence(c: Any) -> str:
+def solve_sentence(c: Comparison) -> str:
     """How the 3D modes of a comparison ``c`` were found (mesh, cutoff, inertia count)."""
     m = c.mesh
     return (f"3D: graded curved P{m.order} tetrahedra, finest level h = {num(m.h_mm, 2)} mm, "
@@ -157,7 +162,7 @@ def solve_sentence(c: Any) -> str:
             "ones picked by their axial kinetic energy.")
 
 
-def _comparison_section(r: Any) -> list[str]:
+def _comparison_section(r: StudyResult) -> list[str]:
     c = r.compare
     rods = _rods(c)
     header = ["mode", "3D [Hz]", *[f"{ROD_TITLES[x]} [Hz]" for x in rods],
@@ -169,7 +174,7 @@ def _comparison_section(r: Any) -> list[str]:
             "displacement; a gap's bound is the 3D error bar over the rod's frequency."]
 
 
-def _why_section(r: Any) -> list[str]:
+def _why_section(r: StudyResult) -> list[str]:
     conv: ConvergenceResult = r.convergence_1d
     labels = conv.first_converged_labels
     disc = [[k + 1, num(conv.frequencies_hz[0, k]), num(conv.extrapolated_hz[k], 2),
@@ -208,7 +213,7 @@ def _why_section(r: Any) -> list[str]:
     return out
 
 
-def _split_lines(c: Any) -> list[str]:
+def _split_lines(c: Comparison) -> list[str]:
     """The gap term by term (one table), and the informed rod's regions."""
     split = c.gap_split()
     if split is None:
@@ -230,7 +235,7 @@ def _split_lines(c: Any) -> list[str]:
     return out
 
 
-def _certified_section(r: Any) -> list[str]:
+def _certified_section(r: StudyResult) -> list[str]:
     c = r.compare.certified
     if c is None:
         return ["## How exact are the 3D numbers?",
@@ -253,7 +258,7 @@ def _certified_section(r: Any) -> list[str]:
     return out + _method_checks(r)
 
 
-def _method_checks(r: Any) -> list[str]:
+def _method_checks(r: StudyResult) -> list[str]:
     """The nested refinement and the faceting sweep, each value's distance to the certified
     value in error bars (a method check, not a 3D answer)."""
     m, c = r.method_checks, r.compare.certified
@@ -272,7 +277,7 @@ def _method_checks(r: Any) -> list[str]:
     return out
 
 
-def _damping_section(r: Any) -> list[str]:
+def _damping_section(r: StudyResult) -> list[str]:
     d = r.compare.damping
     rows = [[x.mode, num(x.xi_1d, 4), num(x.xi_3d, 4), num(x.xi_3d_projected, 4),
              num(x.damped_f1d_hz), num(x.damped_f3d_hz)] for x in d.rows]
@@ -290,7 +295,7 @@ def _damping_section(r: Any) -> list[str]:
     return out + _gauge_3d_lines(r)
 
 
-def _gauge_3d_lines(r: Any) -> list[str]:
+def _gauge_3d_lines(r: StudyResult) -> list[str]:
     """The Fig. 6 3D panel and its numbers (none when the study made no 3D gauge record)."""
     if not r.gauge_3d:
         return []
@@ -306,7 +311,7 @@ def _gauge_3d_lines(r: Any) -> list[str]:
             f"![Fig. 6, 3D]({r.figures.fig6_3d})"]
 
 
-def paper_section(r: Any) -> list[str]:
+def paper_section(r: StudyResult) -> list[str]:
     """The paper reproduced beside this chisel's rod, or (no paper rod) the sliced rod beside
     the paper's Table 1, a design comparison."""
     p = r.paper
@@ -340,7 +345,7 @@ def paper_section(r: Any) -> list[str]:
             "Discrepancies found:", "\n".join(f"- {d}" for d in discrepancies(p))]
 
 
-def _renders_section(r: Any) -> list[str]:
+def _renders_section(r: StudyResult) -> list[str]:
     out = ["## Mode shapes", "Deformed shape coloured by displacement magnitude over the "
            f"undeformed outline; every computed mode is in {r.renders.vtu} for ParaView.",
            f"[Turn, pick and animate the modes in 3D]({r.renders.viewer})"]
@@ -350,14 +355,14 @@ def _renders_section(r: Any) -> list[str]:
     return out
 
 
-def _limits_section(r: Any) -> list[str]:
+def _limits_section(r: StudyResult) -> list[str]:
     if not r.source.limits:
         return []
     return ["## Not run for this solid",
             "\n".join(f"- **{x.capability}**: {x.why}." for x in r.source.limits)]
 
 
-def render_markdown(result: Any) -> str:
+def render_markdown(result: StudyResult) -> str:
     """The whole report of a :class:`~chisel.studies.study.StudyResult`."""
     meta, label = result.meta, result.source.label
     head = [f"# Chisel study of {label}: its 1D rods against its 3D solid",
