@@ -51,7 +51,7 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
                         "params)")
     c.add_argument("--targets-hz", type=float, nargs="+", default=list(TABLE1_HZ), metavar="F",
                    help="target natural frequencies [Hz], lowest first (default the paper's "
-                        "Table 1 measured ones)")
+                        "Table 1, its 15-element rod's)")
     c.add_argument("--rod", choices=[str(r) for r in CalibrationRod], default=None,
                    help="the rod fitted: paper (its 15 elements, nominal areas; the default), "
                         "converged (1 mm elements, nominal areas), informed (the solid "
