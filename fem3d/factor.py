@@ -1,10 +1,10 @@
 """Sparse symmetric factorizations for shift-invert: MKL PARDISO (with inertia) or SuperLU.
 
-PARDISO (through pypardiso's loaded MKL library) factorizes A = K − σM once as a symmetric
-indefinite LDLᵀ (matrix type −2, from the upper triangle, zero-based, no copies) and then only
-back-substitutes. The factor's inertia gives the number of negative eigenvalues of A, i.e. by
-Sylvester's law the number of eigenvalues of K x = λ M x below σ: the missed-mode check of
-:mod:`chisel.fem3d.axial`.
+PARDISO (MKL's ``mkl_rt``, which pypardiso depends on) factorizes A = K − σM once as a
+symmetric indefinite LDLᵀ (matrix type −2, from the upper triangle, zero-based, no copies) and
+then only back-substitutes. The factor's inertia gives the number of negative eigenvalues of A,
+i.e. by Sylvester's law the number of eigenvalues of K x = λ M x below σ: the missed-mode check
+of :mod:`chisel.fem3d.axial`.
 
 pypardiso's own ``solve`` compares or hashes the whole matrix on every call and converts the
 index arrays each time, so the ctypes call is made here with arrays converted once.
@@ -62,14 +62,42 @@ def _iparm() -> NDArray[np.int32]:
     return iparm
 
 
+def _mkl_rt_path() -> str | None:
+    """The ``mkl_rt`` shared library: ``$PYPARDISO_MKL_RT``, the one the ``mkl`` wheel
+    installed (its file list), or the loader's search path; None: not found this way."""
+    import os
+    from ctypes.util import find_library
+    from importlib.metadata import PackageNotFoundError, distribution
+
+    if os.environ.get("PYPARDISO_MKL_RT"):
+        return os.environ["PYPARDISO_MKL_RT"]
+    try:
+        files = distribution("mkl").files or []
+    except PackageNotFoundError:
+        files = []
+    found = sorted((f for f in files if f.name.startswith("libmkl_rt.so")
+                    or f.name.startswith("mkl_rt")), key=lambda f: len(f.name))
+    if found:
+        return str(found[0].locate())
+    return find_library("mkl_rt")
+
+
 @functools.cache
 def _mkl_pardiso() -> tuple[Any, Any]:
-    """MKL's ``pardiso`` function and pointer type, located once (pypardiso scans the
-    environment for MKL on every solver construction, ~0.4 s here)."""
-    from pypardiso import PyPardisoSolver
+    """MKL's ``pardiso`` function and the handle's pointer type, located once.
 
-    solver = PyPardisoSolver()
-    return solver._mkl_pardiso, solver._pt_type
+    Without importing pypardiso: its import and every solver it builds search the whole
+    environment for MKL with a recursive glob (about 1 s each here). Its search is the
+    fallback where :func:`_mkl_rt_path` finds nothing."""
+    path = _mkl_rt_path()
+    if path is None:
+        from pypardiso import PyPardisoSolver
+
+        solver = PyPardisoSolver()
+        return solver._mkl_pardiso, solver._pt_type
+    pointer = (ctypes.c_int64, np.int64) if ctypes.sizeof(ctypes.c_void_p) == 8 \
+        else (ctypes.c_int32, np.int32)
+    return ctypes.CDLL(path).pardiso, pointer
 
 
 class PardisoFactor:
