@@ -20,6 +20,7 @@ from __future__ import annotations
 import logging
 import math
 from dataclasses import dataclass, replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -71,7 +72,8 @@ def rayleigh_love_rel(p: ChiselParams, n: int) -> NDArray[np.float64]:
 
 def _cylinder_3d(source: SolidSource, n: int, estimates: NDArray[np.float64], *,
                  certify: CertifyOptions | None, h_mm: float | None,
-                 cache_dir: Any) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
+                 cache_dir: str | Path | None
+                 ) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
     """(3D axial frequencies [Hz], their error bounds or None) of a budget solid."""
     from chisel.studies.convergence.certified import certify_axial, single_level
 
@@ -89,7 +91,7 @@ def _cylinder_3d(source: SolidSource, n: int, estimates: NDArray[np.float64], *,
 def error_budget(source: SolidSource, f3d_hz: NDArray[np.float64], *,
                  f3d_error_hz: NDArray[np.float64] | None = None,
                  certify: CertifyOptions | None, h_mm: float | None = None,
-                 cache_dir: Any = None) -> tuple[BudgetRow, ...]:
+                 cache_dir: str | Path | None = None) -> tuple[BudgetRow, ...]:
     """3D against the exact rod on the uniform cylinder, the stepped cylinder and ``source``.
 
     ``f3d_hz`` (and ``f3d_error_hz``) are the chisel's 3D axial values, already solved; the

@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 from chisel.fem1d import PAPER_ELEMENTS, rod_modes
-from chisel.fem1d.rod import FINE_ELEMENT_LENGTH
+from chisel.fem1d.rod import FINE_ELEMENT_LENGTH, Rod
 from chisel.fem3d.axial import AxialModes
 from chisel.geometry.mesh import DEFAULT_H_MM
 from chisel.geometry.source import SolidSource
@@ -129,7 +129,7 @@ class RodModesResult:
                 "informed": None if self.informed is None else self.informed.to_dict()}
 
 
-def _summary(name: RodName, rod: Any, n: int) -> RodSummary | None:
+def _summary(name: RodName, rod: Rod | None, n: int) -> RodSummary | None:
     from chisel.fem1d.sliced import rod_mass_kg
 
     if rod is None:

@@ -8,7 +8,7 @@ import itertools
 import sys
 from functools import partial
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from chisel.geometry import ChiselParams
 from chisel.studies.cli import options as opts
@@ -16,6 +16,11 @@ from chisel.studies.cli.commands import summary
 from chisel.studies.comparison import RodName
 from chisel.studies.modes import MODELS, ModesOptions, ModesRod, RodModesResult, SolidModesResult
 from chisel.studies.report.output import check_writable, format_table, print_json
+
+if TYPE_CHECKING:
+    from chisel.geometry.source import SolidSource
+    from chisel.studies.convergence.certified import CertifiedFrequencies
+    from chisel.studies.informed import InformedDesign
 
 _MODES_OPTIONS = {"n_axial": "n_axial", "elements": "elements",
                   "element_length_mm": "element_length_mm", "order": "order", "h_mm": "h_mm",
@@ -128,7 +133,7 @@ def run(args: argparse.Namespace, params: ChiselParams) -> int:
     return 0
 
 
-def _run_certified(args: argparse.Namespace, source: Any, options: ModesOptions,
+def _run_certified(args: argparse.Namespace, source: SolidSource, options: ModesOptions,
                    bound: float) -> int:
     """``modes --model 3d --rtol R``: the certified sequence (a line on stderr if ``--rtol``
     was not met: the bars printed hold, wider than asked)."""
@@ -173,7 +178,7 @@ def rods_text(r: RodModesResult) -> str:
     return "\n\n".join(parts)
 
 
-def informed_text(d: Any) -> str:
+def informed_text(d: InformedDesign) -> str:
     """The informed rod's terms and regions (an ``InformedDesign``) as text."""
     terms = d.terms
     steps = format_table(
@@ -204,7 +209,7 @@ def modes_text(r: SolidModesResult) -> str:
               "(all found: inertia check)")
 
 
-def certified_text(c: Any) -> str:
+def certified_text(c: CertifiedFrequencies) -> str:
     """Levels and certified frequencies (a ``CertifiedFrequencies``) as text."""
     levels = format_table(
         ("level", "h [mm]", "DOFs", "mesh [s]", "solve [s]", "volume error", "axial [Hz]"),

@@ -34,6 +34,7 @@ import logging
 import math
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -179,7 +180,8 @@ class CertifiedRun:
 
 
 def _level(source: SolidSource, material: Material, h_mm: float, options: CertifyOptions,
-           estimates: NDArray | None, cache_dir: Any) -> tuple[CertifiedLevel, FinestLevel]:
+           estimates: NDArray | None, cache_dir: str | Path | None
+           ) -> tuple[CertifiedLevel, FinestLevel]:
     from chisel.fem3d.axial import find_axial_modes
     from chisel.fem3d.mesh import mesh_volume_m3, skfem_mesh
     from chisel.geometry.graded_mesh import graded_mesh
@@ -215,7 +217,7 @@ def _memory_stop(levels: list[CertifiedLevel], options: CertifyOptions) -> str |
 
 
 def certify_axial(source: SolidSource, *, options: CertifyOptions = CertifyOptions(),
-                  cache_dir: Any = None,
+                  cache_dir: str | Path | None = None,
                   estimates_hz: NDArray[np.float64] | None = None) -> CertifiedRun:
     """Refine graded curved P2 levels of ``source`` until each axial frequency's error is
     ≤ ``rtol``.
@@ -274,7 +276,7 @@ def certify_axial(source: SolidSource, *, options: CertifyOptions = CertifyOptio
 def single_level(source: SolidSource, *, h_mm: float,
                  options: CertifyOptions = CertifyOptions(),
                  estimates_hz: NDArray[np.float64] | None = None,
-                 cache_dir: Any = None) -> FinestLevel:
+                 cache_dir: str | Path | None = None) -> FinestLevel:
     """One graded curved P2 level of ``source`` at ``h_mm`` [mm] (no error bar), meshed and
     solved as a level of ``options``' sequence (its grading, ``n_axial``, ``modes_below_hz``)."""
     return _level(source, Material.from_params(source.params), h_mm, options, estimates_hz,

@@ -31,9 +31,9 @@ import logging
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
-from typing import Any
 
 import numpy as np
+from chisel.fem3d.forms import Material
 from chisel.geometry.refine import mean_edge_mm, mesh_digest, predicted_dofs, refined
 from chisel.geometry.source import SolidSource
 from chisel.geometry.tetmesh import TetMesh
@@ -58,7 +58,7 @@ class LevelModes:
     kinds: tuple[str, ...]  #: kinds of all computed modes
 
 
-def solve_axial(mesh: TetMesh, material: Any, *, order: int, n_axial: int,
+def solve_axial(mesh: TetMesh, material: Material, *, order: int, n_axial: int,
                 estimates_hz: Sequence[float] | None = None) -> LevelModes:
     """The first ``n_axial`` axial frequencies of the clamped ``mesh`` (fem3d, verified count)."""
     from chisel.fem3d.axial import find_axial_modes
@@ -98,7 +98,7 @@ def _stopped(base: TetMesh, *, order: int, fits: int, levels: int, bound: float)
 
 def refinement_sweep(
     base: TetMesh,
-    material: Any,
+    material: Material,
     *,
     order: int,
     levels: int = 3,

@@ -17,12 +17,15 @@ itself (:mod:`.markdown`) and the HTML from the markdown (:mod:`.html`). The res
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from chisel.studies.study import StudyResult
 
 
-def write_report(result: Any, out: Path) -> dict[str, str]:
-    """Write results.json, report.md and report.html of ``result`` (a
-    :class:`~chisel.studies.study.StudyResult`) into ``out``; their paths."""
+def write_report(result: StudyResult, out: Path) -> dict[str, str]:
+    """Write results.json, report.md and report.html of ``result`` into ``out``; their
+    paths."""
     from chisel.studies.report.html import render_html
     from chisel.studies.report.markdown import render_markdown
     from chisel.studies.report.output import write_json, write_text
