@@ -44,8 +44,9 @@ ONE_D = ("f15_hz", "f1d_hz", "xi_15", "xi_1d")
 THREE_D = ("f3d_hz", "f3d_error_hz", "gap15_rel", "gap1d_rel", "xi_3d", "neighbour_hz")
 INTERRUPTED = 600  #: cases of the interrupted sweep
 #: Each of its cases made this much slower [s] (a 1D case takes ~3 ms), so that Ctrl-C lands
-#: mid-run on a fast machine too: 600 cases then take at least 6 s.
-CASE_DELAY_S = 0.01
+#: mid-run on a fast machine and on a loaded one (0.01 s let a CI run finish all 600 before
+#: the poll saw ten): 600 cases then take at least 30 s; the test stops it after ten.
+CASE_DELAY_S = 0.05
 #: The interrupted sweep: ``chisel sweep`` with every case delayed by CASE_DELAY_S
 SLOW_SWEEP = ("import sys, time; import chisel.studies.sweep.case as c; real = c.run_case; "
               "c.run_case = lambda *a, **k: (time.sleep({delay}), real(*a, **k))[1]; "
