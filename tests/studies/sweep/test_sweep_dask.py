@@ -47,8 +47,10 @@ INTERRUPTED = 600  #: cases of the interrupted sweep
 #: mid-run on a fast machine and on a loaded one (0.01 s let a CI run finish all 600 before
 #: the poll saw ten): 600 cases then take at least 30 s; the test stops it after ten.
 CASE_DELAY_S = 0.05
-#: The interrupted sweep: ``chisel sweep`` with every case delayed by CASE_DELAY_S
-SLOW_SWEEP = ("import sys, time; import chisel.studies.sweep.case as c; real = c.run_case; "
+#: The interrupted sweep: ``chisel sweep`` with every case delayed by CASE_DELAY_S, and
+#: SIGINT handled as in a terminal (a runner started in the background passes it ignored)
+SLOW_SWEEP = ("import signal, sys, time; signal.signal(signal.SIGINT, signal.default_int_handler); "
+              "import chisel.studies.sweep.case as c; real = c.run_case; "
               "c.run_case = lambda *a, **k: (time.sleep({delay}), real(*a, **k))[1]; "
               "from chisel.studies.cli import main; sys.exit(main(sys.argv[1:]))")
 
