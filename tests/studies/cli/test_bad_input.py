@@ -8,6 +8,7 @@ import os
 import signal
 import subprocess
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 import meshio
@@ -192,22 +193,31 @@ def test_a_stale_lock_is_taken_over_and_stale_temporaries_removed(tmp_path):
     assert not (tmp_path / LOCK_NAME).exists()
 
 
+def _interrupted(args: list[str], markers: tuple[str, ...],
+                 check: Callable[[], bool] = lambda: True) -> tuple[int, str]:
+    """Run ``chisel *args``, send SIGINT once a stderr line holds one of ``markers`` (past the
+    imports: a signal inside OCP's import is its own) and ``check()`` holds; (exit code,
+    stderr)."""
+    proc = subprocess.Popen([sys.executable, "-m", "chisel", *args], stderr=subprocess.PIPE,
+                            text=True)
+    lines = []
+    for line in proc.stderr:
+        lines.append(line)
+        if any(m in line for m in markers):
+            break
+    assert check(), "".join(lines)
+    proc.send_signal(signal.SIGINT)
+    _, rest = proc.communicate(timeout=300)
+    return proc.returncode, "".join(lines) + rest
+
+
 @pytest.mark.slow
 def test_ctrl_c_prints_one_line_and_exits_130(tmp_path):
     out = tmp_path / "out"
-    proc = subprocess.Popen([sys.executable, "-m", "chisel", "study", "--quick", "--out",
-                             str(out), "--mesh-cache", str(tmp_path / "m")],
-                            stderr=subprocess.PIPE, text=True)
-    lines = []
-    for line in proc.stderr:  # past the imports (a signal inside OCP's import is its own)
-        lines.append(line)
-        if "graded gmsh" in line or "mesh cache miss" in line:
-            break
-    assert (out / LOCK_NAME).exists(), "".join(lines)
-    proc.send_signal(signal.SIGINT)
-    _, rest = proc.communicate(timeout=300)
-    err = "".join(lines) + rest
-    assert proc.returncode == 130, err
+    code, err = _interrupted(["study", "--quick", "--out", str(out), "--mesh-cache",
+                              str(tmp_path / "m")], ("graded gmsh", "mesh cache miss"),
+                             check=lambda: (out / LOCK_NAME).exists())
+    assert code == 130, err
     assert err.strip().splitlines()[-1] == \
         "chisel study: interrupted; rerun the same command to resume"
     assert "Traceback" not in err
@@ -216,21 +226,12 @@ def test_ctrl_c_prints_one_line_and_exits_130(tmp_path):
 
 def test_ctrl_c_in_the_eigen_solve_exits_130(tmp_path):
     """SIGINT while PARDISO/ARPACK run (past assembly): one line, exit 130, no traceback."""
-    from chisel.fem3d.mesh import box_tet_mesh
 
     mesh = box_tet_mesh(width_mm=10, depth_mm=12, length_mm=200, cells=(4, 4, 80))
     path = mesh.write_vtu(tmp_path / "prism.vtu")
-    proc = subprocess.Popen([sys.executable, "-m", "chisel", "modes", "--model", "3d", "--mesh",
-                             str(path), "--n-axial", "4"], stderr=subprocess.PIPE, text=True)
-    lines = []
-    for line in proc.stderr:
-        lines.append(line)
-        if "assembled" in line:
-            break
-    proc.send_signal(signal.SIGINT)
-    _, rest = proc.communicate(timeout=300)
-    err = "".join(lines) + rest
-    assert proc.returncode == 130, err
+    code, err = _interrupted(["modes", "--model", "3d", "--mesh", str(path), "--n-axial", "4"],
+                             ("assembled",))
+    assert code == 130, err
     assert err.strip().splitlines()[-1] == \
         "chisel modes: interrupted; rerun the same command to resume"
     assert "Traceback" not in err
