@@ -226,7 +226,6 @@ def test_ctrl_c_prints_one_line_and_exits_130(tmp_path):
 
 def test_ctrl_c_in_the_eigen_solve_exits_130(tmp_path):
     """SIGINT while PARDISO/ARPACK run (past assembly): one line, exit 130, no traceback."""
-
     mesh = box_tet_mesh(width_mm=10, depth_mm=12, length_mm=200, cells=(4, 4, 80))
     path = mesh.write_vtu(tmp_path / "prism.vtu")
     code, err = _interrupted(["modes", "--model", "3d", "--mesh", str(path), "--n-axial", "4"],
