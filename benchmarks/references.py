@@ -77,7 +77,7 @@ def reference_key(name: str, rtol: float, max_memory_gb: float,
                   cache_dir: str | Path | None = None) -> str:
     """The SHA-256 naming the reference of ``name`` at ``rtol``."""
     from chisel.geometry import ChiselParams
-    from chisel.studies.steps import code_version
+    from chisel.geometry.cache import code_version
 
     payload = {"solid": solid_identity(name, cache_dir), "params": asdict(ChiselParams()),
                "options": asdict(_options(rtol, max_memory_gb)), "code": code_version(*CODE)}

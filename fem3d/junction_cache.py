@@ -24,13 +24,12 @@ import contextlib
 import hashlib
 import json
 from collections.abc import Iterator
-from functools import cache
-from importlib.util import find_spec
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from chisel.fem3d.junction import RegionCompliance
+from chisel.geometry.cache import code_version
 from chisel.geometry.junctions import RegionSignature
 
 ENTRY_FORMAT = 3  #: bump when the entry layout changes
@@ -38,15 +37,6 @@ ENTRY_FORMAT = 3  #: bump when the entry layout changes
 SOURCES = ("chisel.fem3d.junction", "chisel.fem3d.kernels", "chisel.geometry.meridian",
            "chisel.geometry.junctions", "chisel.geometry.graded_mesh",
            "chisel.geometry.gmsh_mesh", "chisel.geometry.singular")
-
-
-@cache
-def source_digest() -> str:
-    """SHA-256 of the source of :data:`SOURCES`."""
-    digest = hashlib.sha256()
-    for name in SOURCES:
-        digest.update(Path(find_spec(name).origin).read_bytes())
-    return digest.hexdigest()
 
 
 def _arrays(value: RegionCompliance, signature: RegionSignature) -> dict[str, np.ndarray]:
@@ -58,10 +48,9 @@ class ComplianceCache:
     """Region compliances in ``<directory>/junctions`` (created on first store)."""
 
     def __init__(self, directory: str | Path | None = None) -> None:
-        from chisel.geometry.cache import default_cache_dir
+        from chisel.geometry.cache import cache_root
 
-        root = Path(directory).expanduser() if directory else default_cache_dir()
-        self.directory = root / "junctions"
+        self.directory = cache_root(directory) / "junctions"
         self._read: dict[Path, tuple[np.ndarray, RegionCompliance]] = {}
 
     def bucket(self, signature: RegionSignature, *, poisson_ratio: float,
@@ -69,7 +58,7 @@ class ComplianceCache:
         """The hex SHA-256 naming the bucket of one solve (module docstring)."""
         payload = {"format": ENTRY_FORMAT, "coarse": signature.coarse,
                    "poisson_ratio": float(poisson_ratio), "method": method,
-                   "code": source_digest()}
+                   "code": code_version(*SOURCES)}
         return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()
 
     def path(self, bucket: str, signature: RegionSignature) -> Path:

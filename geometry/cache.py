@@ -38,6 +38,7 @@ import zipfile
 from collections.abc import Iterator
 from dataclasses import asdict
 from importlib import metadata
+from importlib.util import find_spec
 from pathlib import Path
 from typing import Any
 
@@ -56,9 +57,10 @@ NON_GEOMETRIC = ("youngs_modulus_pa", "density_kg_m3", "poisson_ratio", "gauge_r
                  "gauge_from_impact_mm")
 _LIBRARIES = {"pytetwild": ("cadquery", "cadquery-ocp", "pytetwild", "numpy"),
               "gmsh": ("cadquery", "cadquery-ocp", "gmsh", "numpy")}
-_SOURCES = ("params.py", "sections.py", "solids.py", "drawing.py", "cad.py", "step.py",
-            "source.py", "tagging.py", "mesh.py", "gmsh_mesh.py", "tetmesh.py", "singular.py",
-            "graded_mesh.py")
+#: Modules whose source is part of a mesh key.
+_SOURCES = tuple(f"chisel.geometry.{m}" for m in (
+    "params", "sections", "solids", "drawing", "cad", "step", "source", "tagging", "mesh",
+    "gmsh_mesh", "tetmesh", "singular", "graded_mesh"))
 
 
 def default_cache_dir() -> Path:
@@ -76,19 +78,36 @@ def _version(name: str) -> str:
         return "absent"
 
 
-def _source_digest() -> str:
-    here = Path(__file__).parent
+@functools.cache
+def code_version(*modules: str) -> str:
+    """SHA-256 (16 hex digits) of the source of ``modules`` (a package: all its ``.py``), read
+    once per process: the part of a cache key that changes with the code computing the entry."""
     digest = hashlib.sha256()
-    for name in _SOURCES:
-        digest.update((here / name).read_bytes())
-    return digest.hexdigest()
+    for name in sorted(modules):
+        spec = find_spec(name)
+        if spec is None:
+            raise ValueError(f"code_version: module {name!r} not found")
+        if spec.submodule_search_locations:  # a package (namespace packages have no origin)
+            root = Path(next(iter(spec.submodule_search_locations)))
+            files = sorted(root.rglob("*.py"))
+        else:
+            root, files = Path(spec.origin).parent, [Path(spec.origin)]
+        for path in files:
+            digest.update(f"{name}:{path.relative_to(root)}".encode())
+            digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def cache_root(directory: str | Path | None) -> Path:
+    """``directory`` (``~`` expanded), else :func:`default_cache_dir`."""
+    return Path(directory).expanduser() if directory else default_cache_dir()
 
 
 def cache_key(p: ChiselParams, *, kind: str, mesher: str, options: dict[str, Any]) -> str:
     """The hex SHA-256 naming the cache entry of this mesh request."""
     geometry = {k: v for k, v in asdict(p).items() if k not in NON_GEOMETRIC}
     payload = {"format": CACHE_FORMAT, "params": geometry, "kind": kind, "mesher": mesher,
-               "options": options, "code": _source_digest(),
+               "options": options, "code": code_version(*_SOURCES),
                "versions": {lib: _version(lib) for lib in _LIBRARIES[mesher]}}
     return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()
 
@@ -185,7 +204,7 @@ class MeshCache:
     """Mesh entries in one directory (created on first store)."""
 
     def __init__(self, directory: str | Path | None = None) -> None:
-        self.directory = Path(directory).expanduser() if directory else default_cache_dir()
+        self.directory = cache_root(directory)
 
     def path(self, key: str) -> Path:
         """The entry file of ``key``."""
@@ -263,27 +282,18 @@ def build_lock(lock: Path, entry: Path, *, what: str) -> Iterator[None]:
 
 SLICE_FORMAT = 1  #: bump when the slice entry layout changes
 #: Modules whose source is part of a slice key (the solid and its slicing).
-_SLICE_SOURCES = ("params.py", "sections.py", "solids.py", "drawing.py", "cad.py", "step.py",
-                  "slicing.py")
-
-
-@functools.cache
-def _slice_code() -> tuple[str, dict[str, str]]:
-    """The digest of :data:`_SLICE_SOURCES` and the versions of the libraries that slice."""
-    here = Path(__file__).parent
-    code = hashlib.sha256()
-    for name in _SLICE_SOURCES:
-        code.update((here / name).read_bytes())
-    return code.hexdigest(), {lib: _version(lib) for lib in ("cadquery", "cadquery-ocp", "numpy")}
+_SLICE_SOURCES = tuple(f"chisel.geometry.{m}" for m in (
+    "params", "sections", "solids", "drawing", "cad", "step", "slicing"))
+_SLICE_LIBRARIES = ("cadquery", "cadquery-ocp", "numpy")  #: their versions are in a slice key
 
 
 def slice_key(p: ChiselParams, *, kind: str) -> str:
     """The hex SHA-256 naming the sliced profile of solid ``kind`` of ``p`` (a parametric
     kind, or ``step:<file digest>``, :attr:`~chisel.geometry.source.SolidSource.mesh_kind`)."""
-    code, versions = _slice_code()
     geometry = {k: v for k, v in asdict(p).items() if k not in NON_GEOMETRIC}
-    payload = {"format": SLICE_FORMAT, "params": geometry, "kind": kind, "code": code,
-               "versions": versions}
+    payload = {"format": SLICE_FORMAT, "params": geometry, "kind": kind,
+               "code": code_version(*_SLICE_SOURCES),
+               "versions": {lib: _version(lib) for lib in _SLICE_LIBRARIES}}
     return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()
 
 
@@ -291,8 +301,7 @@ class SliceCache:
     """Sliced profiles in ``<cache>/slices`` (created on first store)."""
 
     def __init__(self, directory: str | Path | None = None) -> None:
-        root = Path(directory).expanduser() if directory else default_cache_dir()
-        self.directory = root / "slices"
+        self.directory = cache_root(directory) / "slices"
 
     def path(self, key: str) -> Path:
         """The entry file of ``key``."""

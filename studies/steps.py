@@ -20,19 +20,18 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
-import importlib.util
 import io
 import json
 import logging
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import asdict, dataclass, fields
-from functools import cache
 from pathlib import Path
 from typing import Any, TypeVar
 
 import numpy as np
 from chisel.geometry import ChiselParams
+from chisel.geometry.cache import code_version
 from chisel.geometry.source import SolidSource
 from chisel.studies.codec import decode, encode
 from chisel.studies.report.output import atomic_path, to_jsonable
@@ -67,25 +66,6 @@ def param_subset(params: ChiselParams, *, exclude: Sequence[str] = ()) -> dict[s
     if unknown:
         raise ValueError(f"exclude: unknown parameter(s) {unknown}")
     return {f.name: getattr(params, f.name) for f in fields(params) if f.name not in exclude}
-
-
-@cache
-def code_version(*modules: str) -> str:
-    """SHA-256 (16 hex digits) of the source of ``modules`` (a package: all its ``.py``)."""
-    digest = hashlib.sha256()
-    for name in sorted(modules):
-        spec = importlib.util.find_spec(name)
-        if spec is None:
-            raise ValueError(f"code_version: module {name!r} not found")
-        if spec.submodule_search_locations:  # a package (namespace packages have no origin)
-            root = Path(next(iter(spec.submodule_search_locations)))
-            files = sorted(root.rglob("*.py"))
-        else:
-            root, files = Path(spec.origin).parent, [Path(spec.origin)]
-        for path in files:
-            digest.update(f"{name}:{path.relative_to(root)}".encode())
-            digest.update(path.read_bytes())
-    return digest.hexdigest()[:16]
 
 
 def step_key(name: str, inputs: Mapping[str, Any], code: Sequence[str], *,

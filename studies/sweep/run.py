@@ -28,8 +28,8 @@ from pathlib import Path
 from typing import Any
 
 from chisel.geometry import ChiselParams
+from chisel.geometry.cache import code_version
 from chisel.geometry.solids import DEFAULT_KIND
-from chisel.studies.steps import code_version
 from chisel.studies.sweep.case import CODE, CaseOptions, CaseResult, case_key, run_chunk
 from chisel.studies.sweep.design import base_dict, design_cases
 from chisel.studies.sweep.spec import SweepSpec
