@@ -43,8 +43,8 @@ MIN_CIRCLE_ELEMENTS = 16  #: fewest elements on a full circle, whatever h
 #: h >= 2 mm.
 SIZE_FLOOR_PER_H = 0.1
 #: Relative precision of gmsh's integration of the size field along each curve (its
-#: ``Mesh.LcIntegrationPrecision``; default 1e-9): 1D meshing took 6 of the 7 s of the
-#: drawing's graded mesh at 12 mm; at 1e-6 it takes 2.3 s and the node counts move < 0.3 %.
+#: ``Mesh.LcIntegrationPrecision``, default 1e-9): node counts within 0.3 % of the default's,
+#: the curves meshed a few times faster (docs/certified.md).
 LC_INTEGRATION_PRECISION = 1e-6
 #: gmsh element types: (tetrahedron, triangle) of order 1 and 2
 _GMSH_TYPES = {1: (4, 2), 2: (11, 9)}

@@ -90,12 +90,6 @@ class DampingLaw:
         return out
 
 
-def law_label(law: dict[str, Any]) -> str:
-    """One line for text output: "alpha = 3153.7 1/s, beta = 8.86e-07 s (paper eq. 5.4 ...)"."""
-    return (f"alpha = {law['alpha_per_s']:.6g} 1/s, beta = {law['beta_s']:.4g} s "
-            f"({law['source']})")
-
-
 def _rayleigh_block(path: Path) -> dict[str, Any]:
     """The one ``rayleigh`` block of an identify JSON file."""
     try:

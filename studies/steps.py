@@ -13,7 +13,7 @@ its structure, the step name and key, and the SHA-256 of the structure and of th
 Both go through a temporary name (:func:`chisel.studies.report.output.atomic_path`), the JSON last,
 so an interrupted run leaves a complete entry or none and a rerun resumes from the finished
 steps. An entry whose digests, key or layout do not match is not used: the step is
-recomputed, with a warning. Pickle entries (``.pkl``) of older versions are ignored.
+recomputed, with a warning.
 """
 
 from __future__ import annotations
@@ -40,7 +40,7 @@ log = logging.getLogger(__name__)
 
 T = TypeVar("T")
 
-ENTRY_FORMAT = 2  #: bump when the entry layout changes (1 was pickle)
+ENTRY_FORMAT = 2  #: bump when the entry layout changes
 
 MATERIAL_FIELDS = ("youngs_modulus_pa", "density_kg_m3", "poisson_ratio")  #: not geometry
 ROD_EXCLUDED = ("poisson_ratio",)  #: the axial rod does not see ν

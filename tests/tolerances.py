@@ -162,9 +162,6 @@ RERUN_REL = 1e-9
 #: with ν = 0.3 must exceed the uniform meshes' by this much (measured: see test).
 GRADED_ORDER_MARGIN = 0.5
 
-#: C3D10 vs our P2 on the same *curved* mesh: C3D10 integrates K and M with 4 points, exact for
-#: neither on curved tets (ours: +2 degrees); measured 1.1e-4 (a torsion mode) at h = 6 mm.
-CALCULIX_CURVED_REL = 3e-4
 # --- formats: CalculiX export, PVD, UFF ---
 
 #: `chisel export` .inp through ccx vs our P2 on the same h = 6 mm chisel mesh, first 10 modes:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from chisel.geometry import ChiselParams
+from chisel.geometry.mesh import DEFAULT_H_MM
 from chisel.studies.cli import options as opts
 from chisel.studies.cli.commands import summary
 from chisel.studies.compare import STUDY_RTOL, CompareOptions
@@ -25,7 +26,8 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
                         f"error bar; by default every axial error bar is refined below --rtol, "
                         f"default {STUDY_RTOL:g})")
     c.add_argument("--h-mm", type=float, default=None,
-                   help="--no-certify: size of the one graded level [mm] (default 3)")
+                   help="--no-certify: size of the one graded level [mm] (default "
+                        f"{DEFAULT_H_MM:g})")
     opts.add_solid_command_options(c, certify=True, damping=True)
     opts.add_informed_options(c, optional=True)
     c.set_defaults(func=run)
@@ -37,7 +39,6 @@ def _informed(args: argparse.Namespace) -> InformedOptions | None:
 
 def compare_options(args: argparse.Namespace, bound_gb: float) -> CompareOptions:
     """The :class:`CompareOptions` of the command line (``ValueError`` on bad input)."""
-    from chisel.geometry.mesh import DEFAULT_H_MM
 
     n_axial = args.n_axial if args.n_axial is not None else CompareOptions().n_axial
     if args.no_certify:

@@ -38,7 +38,7 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
                    help="1D: the rods to solve, any of paper (the paper's 15 elements, nominal "
                         "areas), converged (1 mm elements: the nominal and the sliced rod), "
                         "informed (the sliced rod with lateral inertia and the regions' "
-                        "compliances) (default: paper converged)")
+                        f"compliances) (default: {' '.join(d('rods'))})")
     m.add_argument("--elements", type=int, nargs=4, metavar="N",
                    help="1D: the paper rod's elements per section, top to bottom (default "
                         f"{' '.join(map(str, d('elements')))})")

@@ -1,7 +1,7 @@
 """``chisel simulate --model 1d|3d``: the gauge strain after an impact (CSV + PNG, ``--json``).
 
-``--impulse-ns`` (a misnomer: the value is N·s, not ns) is accepted for one release as a
-deprecated spelling of ``--impulse-n-s``, with a message on stderr.
+``--impulse-ns`` (a misnomer: the value is N·s, not ns) is a deprecated spelling of
+``--impulse-n-s``: accepted, with a message on stderr.
 """
 
 from __future__ import annotations
@@ -61,7 +61,8 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
                    help="also write the strain as UFF dataset 58")
     s.add_argument("--elements", type=int, nargs=4, default=None, metavar="N",
                    help="1D: the paper rod's elements per section, top to bottom (default: the "
-                        "paper's 4 4 4 3; a STEP solid: its sliced rod)")
+                        f"paper's {' '.join(map(str, PAPER_ELEMENTS))}; a STEP solid: its sliced "
+                        "rod)")
     g = s.add_argument_group("3D (--model 3d)")
     g.add_argument("--h-mm", type=float, default=_D.h_mm,
                    help=f"size of the graded curved P2 level [mm] (default {_D.h_mm:g})")

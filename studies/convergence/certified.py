@@ -110,7 +110,7 @@ class CertifiedFrequencies:
     levels: tuple[CertifiedLevel, ...]  #: coarse to fine
     frequencies_hz: NDArray[np.float64]  #: finest level's axial frequencies [Hz], (n_axial,)
     errors_hz: NDArray[np.float64]  #: ε, bound on |f − f_exact| [Hz], (n_axial,)
-    orders: NDArray[np.float64]  #: observed order in h (3q, before the cap) per mode [-]
+    orders: NDArray[np.float64]  #: observed order in h (before the cap) per mode [-]
     asymptotic: NDArray[np.bool_]  #: whether the last three levels gave a consistent order
     rtol: float  #: the request [-]
     converged: bool  #: every relative error ≤ rtol

@@ -4,10 +4,10 @@ pytetwild meshes are neither nested nor reproducible, so the 3D study has two pa
 separately:
 
 * **discretisation error** (:func:`refinement_sweep`): one cached base mesh refined
-  uniformly (:func:`.refine.refine_tetmesh`, each tet into 8 at its edge midpoints), so
-  the levels are nested, h halves exactly and the faceted surface stays fixed; Richardson
-  extrapolation (:func:`.convergence.analyse`) gives the converged frequencies *of that
-  faceted solid*. P1 and P2.
+  uniformly (:func:`chisel.geometry.refine.refine_tetmesh`, each tet into 8 at its edge
+  midpoints), so the levels are nested, h halves exactly and the faceted surface stays
+  fixed; Richardson extrapolation (:func:`.richardson.analyse`) gives the converged
+  frequencies *of that faceted solid*. P1 and P2.
 * **geometry (faceting) error** (:func:`geometry_sweep`): independent meshes at several base
   sizes, P2 on each; the discretisation part, scaled from the refinement sweep as
   (h/h₀)^p, is removed, leaving the effect of faceting the curved faces (shown next to each
@@ -55,7 +55,6 @@ class LevelModes:
 
     dofs: int  #: free DOFs
     axial_hz: NDArray[np.float64]  #: first n axial frequencies [Hz], (n_axial,)
-    kinds: tuple[str, ...]  #: kinds of all computed modes
 
 
 def solve_axial(mesh: TetMesh, material: Material, *, order: int, n_axial: int,
@@ -65,8 +64,7 @@ def solve_axial(mesh: TetMesh, material: Material, *, order: int, n_axial: int,
 
     found = find_axial_modes(mesh, material, n_axial=n_axial, order=order,
                              estimates_hz=estimates_hz)
-    return LevelModes(dofs=found.modes.n_dofs, axial_hz=found.axial_frequencies_hz,
-                      kinds=found.classes.kinds)
+    return LevelModes(dofs=found.modes.n_dofs, axial_hz=found.axial_frequencies_hz)
 
 
 def check_memory(base: TetMesh, *, order: int, levels: int, max_memory_gb: float) -> int:
@@ -115,7 +113,7 @@ def refinement_sweep(
     says why); with ``cache`` each level is a step keyed on ``inputs`` (the base mesh's
     identity) and the level, so an interrupted sweep resumes. ``assumed_rate`` (a convergence
     rate per mode) extrapolates a two-level sweep (``assumed_order`` of
-    :func:`.convergence.analyse`).
+    :func:`.richardson.analyse`).
     """
     fits = check_memory(base, order=order, levels=levels, max_memory_gb=max_memory_gb)
     task = f"3D P{order} refinement"
@@ -266,17 +264,13 @@ class Convergence3DResult:
     solid: str  #: the solid refined (a variant kind, "clamped square prism")
     sweeps: tuple[ConvergenceResult, ...]  #: discretisation error, per order
     geometry: GeometrySweepResult | None = None  #: faceting error (P2), if run
-    options: Sweep3DOptions | None = None  #: the settings used (None: the prism check)
-    side_mm: float | None = None  #: prism check: side of the square section [mm]
-    length_mm: float | None = None  #: prism check: length [mm]
+    options: Sweep3DOptions | None = None  #: the settings used
 
     def to_dict(self) -> dict:
-        """JSON-ready form (``options`` or the prism's ``side_mm``/``length_mm`` when set)."""
+        """JSON-ready form (``options`` when set)."""
         out: dict = {"solid": self.solid}
         if self.options is not None:
             out["options"] = asdict(self.options)
-        if self.side_mm is not None:
-            out |= {"side_mm": self.side_mm, "length_mm": self.length_mm}
         return out | {"sweeps": [s.to_dict() for s in self.sweeps],
                       "geometry": None if self.geometry is None else self.geometry.to_dict()}
 
@@ -314,7 +308,7 @@ def convergence_3d(source: SolidSource, options: Sweep3DOptions, *,
         solved = {}
         if max(options.orders) == 2:
             solved[mesh_digest(base)] = LevelModes(dofs=int(p2.dofs[0]),
-                                                   axial_hz=p2.frequencies_hz[0], kinds=())
+                                                   axial_hz=p2.frequencies_hz[0])
         geometry = geometry_sweep(source, mesher=options.mesher,
                                   base_h_mm=options.base_h_mm, p2_sweep=p2,
                                   base_h_mm_of_sweep=options.h_mm, rate=rate,

@@ -23,7 +23,6 @@ from typing import Any
 
 import numpy as np
 from chisel.geometry import ChiselParams
-from chisel.geometry.solids import DEFAULT_KIND
 from chisel.studies.sweep.spec import Axis, Design, SweepSpec
 from numpy.typing import NDArray
 
@@ -34,11 +33,6 @@ class Case:
 
     index: int  #: position in the design (0-based)
     values: Mapping[str, Any]  #: swept parameter -> value (float, or a kind name)
-
-    def chisel(self, base: ChiselParams) -> tuple[ChiselParams, str]:
-        """The chisel and solid kind of this case (``ValueError`` if the combination is bad)."""
-        numbers = {k: v for k, v in self.values.items() if k != "kind"}
-        return base.with_values(**numbers), str(self.values.get("kind", DEFAULT_KIND))
 
 
 def base_dict(base: ChiselParams) -> dict[str, float]:

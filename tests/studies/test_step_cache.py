@@ -92,8 +92,7 @@ def test_codec_roundtrips_nested_frozen_dataclasses_with_meshes():
                     damping_ratios=np.array([0.1, 0.05, 0.04]),
                     shapes_m=np.ones((3, mesh.n_points, 3)), damping_law="Rayleigh")
     renders = RenderSet(modes=modes, picked=(0, 2))
-    value = {"renders": renders, "levels": [LevelModes(dofs=9, axial_hz=np.ones(2),
-                                                       kinds=("axial",))]}
+    value = {"renders": renders, "levels": [LevelModes(dofs=9, axial_hz=np.ones(2))]}
     back = _roundtrip(value)
     assert _same(back, value)
     assert isinstance(back["renders"].mesh.tags, MappingProxyType)
