@@ -34,7 +34,6 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from chisel.fem1d import Rod, rod_modes
 from chisel.fem1d.rods import SourceRods, source_rods
-from chisel.fem1d.sliced import rod_mass_kg
 from chisel.fem3d.axial import AxialModes
 from chisel.geometry.source import Capability, SolidSource
 from chisel.studies.areas import AreaMeasurement
@@ -149,15 +148,6 @@ def _rows(rods: dict[RodName, NDArray | None], f3d: NDArray, errors: NDArray | N
         for i in range(len(f3d)))
 
 
-def _summary(rod: Rod | None, n: int) -> RodSummary | None:
-    if rod is None:
-        return None
-    if n > rod.n_dofs:
-        raise ValueError(f"n_axial must be <= {rod.n_dofs} (the rod's DOFs), got {n}")
-    return RodSummary(elements=len(rod.lengths), mass_kg=rod_mass_kg(rod),
-                      frequencies_hz=rod_modes(rod, n).frequencies_hz)
-
-
 def _informed(source: SolidSource, options: CompareOptions) -> InformedDesign | None:
     """The informed rod of ``source`` with its terms (None: not asked for)."""
     if options.informed is None:
@@ -208,12 +198,11 @@ def compare_with_modes(source: SolidSource, options: CompareOptions
         check_informed(source)
     rods: SourceRods = source_rods(source)
     n = options.n_axial
-    summaries = {RodName.PAPER: _summary(rods.paper, n), RodName.NOMINAL: _summary(rods.nominal, n),
-                 RodName.SLICED: _summary(rods.sliced, n)}
+    summaries = {name: RodSummary.of(name, rod, n) for name, rod in (
+        (RodName.PAPER, rods.paper), (RodName.NOMINAL, rods.nominal),
+        (RodName.SLICED, rods.sliced))}
     informed = _informed(source, options)
-    summaries[RodName.INFORMED] = None if informed is None else RodSummary(
-        elements=len(informed.rod.lengths), mass_kg=rod_mass_kg(informed.rod),
-        frequencies_hz=informed.informed_hz)
+    summaries[RodName.INFORMED] = RodSummary.of_informed(informed)
     sliced = rod_modes(rods.sliced, n)
     log.info("3D axial modes of %s", source.label)
     finest, certified = solve_3d(source, options, sliced.frequencies_hz)

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 from chisel.damping import RayleighCoefficients, damped_modes
+from chisel.fem1d.rod import Rod
 from chisel.geometry.slicing import SlicedProfile
 from chisel.geometry.source import SourceDescription
 from chisel.studies.areas import AreaMeasurement
@@ -45,6 +46,31 @@ class RodSummary:
     elements: int  #: elements
     mass_kg: float  #: ρ Σ Ā_e l_e [kg]
     frequencies_hz: NDArray[np.float64]  #: first n axial frequencies [Hz], (n,)
+
+    @classmethod
+    def of(cls, name: RodName, rod: Rod | None, n: int) -> RodSummary | None:
+        """The summary of ``rod`` (the rod ``name``) with its first ``n`` modes solved (None:
+        no rod); ``ValueError`` if the rod has fewer DOFs."""
+        from chisel.fem1d import rod_modes
+        from chisel.fem1d.sliced import rod_mass_kg
+
+        if rod is None:
+            return None
+        if n > rod.n_dofs:
+            raise ValueError(f"n_axial must be <= {rod.n_dofs} for the {name} rod of "
+                             f"{len(rod.lengths)} elements, got {n}")
+        return cls(elements=len(rod.lengths), mass_kg=rod_mass_kg(rod),
+                   frequencies_hz=rod_modes(rod, n).frequencies_hz)
+
+    @classmethod
+    def of_informed(cls, design: InformedDesign | None) -> RodSummary | None:
+        """The summary of an informed rod already solved (None: none)."""
+        from chisel.fem1d.sliced import rod_mass_kg
+
+        if design is None:
+            return None
+        return cls(elements=len(design.rod.lengths), mass_kg=rod_mass_kg(design.rod),
+                   frequencies_hz=design.informed_hz)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON form."""

@@ -326,11 +326,11 @@ def informed_design(source: SolidSource, *, options: InformedOptions = InformedO
     start = time.perf_counter()
     cached = region_results(lambda: source.shape, sliced, poisson_ratio=nu, options=options,
                             cache=ComplianceCache(cache_dir))
-    rod_modes(informed_rod_of(base, sliced, cached, poisson_ratio=nu), n_modes)
+    rod = informed_rod_of(base, sliced, cached, poisson_ratio=nu)
+    rod_modes(rod, n_modes)
     seconds = time.perf_counter() - start
     terms = rod_terms(base, sliced, regions, poisson_ratio=nu, n_modes=n_modes)
-    return InformedDesign(terms=terms, regions=regions, seconds_per_design=seconds,
-                          rod=informed_rod_of(base, sliced, regions, poisson_ratio=nu))
+    return InformedDesign(terms=terms, regions=regions, seconds_per_design=seconds, rod=rod)
 
 
 def informed_hz(source: SolidSource, *, n_modes: int = 4,

@@ -28,8 +28,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from chisel.fem1d import PAPER_ELEMENTS, rod_modes
-from chisel.fem1d.rod import FINE_ELEMENT_LENGTH, Rod
+from chisel.fem1d import PAPER_ELEMENTS
+from chisel.fem1d.rod import FINE_ELEMENT_LENGTH
 from chisel.fem3d.axial import AxialModes
 from chisel.geometry.mesh import DEFAULT_H_MM
 from chisel.geometry.source import SolidSource
@@ -129,24 +129,11 @@ class RodModesResult:
                 "informed": None if self.informed is None else self.informed.to_dict()}
 
 
-def _summary(name: RodName, rod: Rod | None, n: int) -> RodSummary | None:
-    from chisel.fem1d.sliced import rod_mass_kg
-
-    if rod is None:
-        return None
-    if n > rod.n_dofs:
-        raise ValueError(f"n_axial must be <= {rod.n_dofs} for the {name} rod of "
-                         f"{len(rod.lengths)} elements, got {n}")
-    return RodSummary(elements=len(rod.lengths), mass_kg=rod_mass_kg(rod),
-                      frequencies_hz=rod_modes(rod, n).frequencies_hz)
-
-
 def rod_modes_result(source: SolidSource, options: ModesOptions, *,
                      cache_dir: str | Path | None = None) -> RodModesResult:
     """Solve the rods ``options.rods`` of ``source`` (the paper rod with ``options.elements``;
     the informed rod's compliances cached in ``cache_dir``, None: ``$CHISEL_CACHE``)."""
     from chisel.fem1d.rods import source_rods, variant_rod
-    from chisel.fem1d.sliced import rod_mass_kg
     from chisel.studies.informed import check_informed, informed_design
 
     asked = {r for x in options.rods for r in x.rods}
@@ -156,19 +143,17 @@ def rod_modes_result(source: SolidSource, options: ModesOptions, *,
     rods = source_rods(source, element_length=length)
     paper = None if rods.paper is None else variant_rod(source.params, source.kind,
                                                        tuple(options.elements))
-    out = {name: _summary(name, rod, n) if name in asked else None
+    out = {name: RodSummary.of(name, rod, n) if name in asked else None
            for name, rod in ((RodName.PAPER, paper), (RodName.NOMINAL, rods.nominal),
                              (RodName.SLICED, rods.sliced))}
     informed = None
     if RodName.INFORMED in asked:
         informed = informed_design(source, options=options.informed, n_modes=n,
                                    element_length=length, cache_dir=cache_dir)
-    out[RodName.INFORMED] = None if informed is None else RodSummary(
-        elements=len(informed.rod.lengths), mass_kg=rod_mass_kg(informed.rod),
-        frequencies_hz=informed.informed_hz)
+    out[RodName.INFORMED] = RodSummary.of_informed(informed)
     e = None
     if out[RodName.PAPER] is not None:
-        nominal = out[RodName.NOMINAL] or _summary(RodName.NOMINAL, rods.nominal, n)
+        nominal = out[RodName.NOMINAL] or RodSummary.of(RodName.NOMINAL, rods.nominal, n)
         e = out[RodName.PAPER].frequencies_hz / nominal.frequencies_hz - 1.0
     result = RodModesResult(elements=tuple(options.elements), asked=options.rods, rods=out,
                             cad_mass_kg=source.params.density_kg_m3 * source.sliced.volume_m3,
