@@ -29,6 +29,8 @@ if TYPE_CHECKING:
 
 AVAILABLE_FRACTION = 0.5  #: share of the available memory one command may plan to use
 FALLBACK_GB = 4.0  #: the default bound where the available memory cannot be read [GB]
+#: The bound of a solve called from Python without one (the CLI passes the machine's) [GB]
+DEFAULT_MAX_MEMORY_GB = 6.0
 BASE_GB = 0.10  #: a process with the numerical libraries loaded, before any work (0.07 GB)
 #: What building and slicing a solid with OpenCascade adds and keeps (the drawing: 0.51 GB
 #: peak for that alone, 0.45 GB over the base)

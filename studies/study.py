@@ -40,7 +40,7 @@ from chisel.studies.convergence.nested import Convergence3DResult, Sweep3DOption
 from chisel.studies.convergence.richardson import ConvergenceResult
 from chisel.studies.damping_law import DampingLawOptions
 from chisel.studies.informed import InformedOptions
-from chisel.studies.measurement import Measurement3D
+from chisel.studies.measurement import Measurement3D, Simulate3DOptions
 from chisel.studies.paper import PaperResult
 from chisel.studies.report.figures import Figures, RenderedModes
 from chisel.studies.report.output import context
@@ -86,7 +86,8 @@ class StudyOptions:
     gif: bool = True  #: animate the first axial mode
     mesh_cache: str | None = None  #: mesh cache directory (None: the mesher's default)
     damping: DampingLawOptions = field(default_factory=DampingLawOptions)  #: the damping law
-    gauge_cutoff_hz: float = 60e3  #: Fig. 6 3D panel: 3D modes kept in the gauge record [Hz]
+    #: Fig. 6 3D panel: 3D modes kept in the gauge record [Hz]
+    gauge_cutoff_hz: float = Simulate3DOptions.cutoff_hz
     #: bound of the certified levels [GB] (None: half the memory the machine has available when
     #: the study runs; only a given bound is part of the steps' keys)
     max_memory_gb: float | None = None
@@ -230,7 +231,7 @@ def _gauge_3d(source: SolidSource, options: StudyOptions, comparison: Comparison
     """The Fig. 6 3D panel's records on the modes of the comparison's finest level: those
     this run computed (``finest``), or the level solved again as it was."""
     from chisel.studies.compare import finest_again
-    from chisel.studies.measurement import Simulate3DOptions, SolvedSolid, panel_records
+    from chisel.studies.measurement import SolvedSolid, panel_records
 
     log.info("3D gauge records (Fig. 6 3D panel)")
     level = finest[0] if finest else finest_again(

@@ -170,7 +170,7 @@ def add_mesh_cache_option(parser: argparse.ArgumentParser) -> None:
     """``--mesh-cache`` (the same option, help and default everywhere)."""
     parser.add_argument("--mesh-cache", type=Path, default=None, metavar="DIR",
                         help="mesh cache directory (default $CHISEL_CACHE, else "
-                             "~/.cache/chisel)")
+                             "$XDG_CACHE_HOME/chisel, else ~/.cache/chisel)")
 
 
 def mesh_cache(args: argparse.Namespace) -> str | None:

@@ -44,7 +44,12 @@ from chisel.geometry.graded_mesh import Grading
 from chisel.geometry.source import SolidSource
 from chisel.geometry.tetmesh import TetMesh
 from chisel.studies.convergence.richardson import extrapolated, observed_order
-from chisel.studies.memory import MemoryBoundError, check_graded_mesh, solve_gb
+from chisel.studies.memory import (
+    DEFAULT_MAX_MEMORY_GB,
+    MemoryBoundError,
+    check_graded_mesh,
+    solve_gb,
+)
 from numpy.typing import NDArray
 
 log = logging.getLogger(__name__)
@@ -69,7 +74,8 @@ class CertifyOptions:
     n_axial: int = 4  #: axial modes certified
     max_levels: int = 5  #: most levels computed
     min_levels: int = 3  #: fewest levels (an order needs three)
-    max_memory_gb: float = 6.0  #: a level predicted above this is not started [GB]
+    #: a level predicted above this is not started [GB]
+    max_memory_gb: float = DEFAULT_MAX_MEMORY_GB
     grading: Grading = field(default_factory=Grading)  #: size field toward singular edges
     #: every level also solves every mode below this [Hz] (what is computed on the finest
     #: level needs them, e.g. a modal sum); 0: only up to past the n-th axial mode

@@ -38,13 +38,12 @@ from chisel.geometry.refine import mean_edge_mm, mesh_digest, predicted_dofs, re
 from chisel.geometry.source import SolidSource
 from chisel.geometry.tetmesh import TetMesh
 from chisel.studies.convergence.richardson import ConvergenceResult, analyse
-from chisel.studies.memory import BASE_GB, solve_gb
+from chisel.studies.memory import BASE_GB, DEFAULT_MAX_MEMORY_GB, solve_gb
 from chisel.studies.steps import StepCache, source_inputs
 from numpy.typing import NDArray
 
 log = logging.getLogger(__name__)
 
-DEFAULT_MAX_MEMORY_GB = 6.0  #: the per-solve memory bound if none is given [GB]
 CODE = ("chisel.geometry", "chisel.fem3d", "chisel.studies.convergence.richardson",
         "chisel.studies.convergence.nested", "chisel.geometry.refine")  #: step code
 

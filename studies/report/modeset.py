@@ -63,9 +63,9 @@ class ModeSet:
 
 def paper_damping() -> tuple[RayleighCoefficients, str]:
     """The paper's measured Rayleigh law and its description."""
-    from chisel.studies.paper import PAPER
+    from chisel.studies.damping_law import paper_law
 
-    law = RayleighCoefficients(PAPER["measured"]["alpha"], PAPER["measured"]["beta"])
+    law = paper_law().coefficients
     return law, f"Rayleigh, alpha = {law.alpha:g} 1/s, beta = {law.beta:g} s (paper, measured)"
 
 

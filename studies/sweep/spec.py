@@ -43,8 +43,8 @@ from typing import Any
 from chisel.damping import RayleighCoefficients, rayleigh_coefficients
 from chisel.geometry import KINDS, ChiselParams
 from chisel.geometry.params import check_range
+from chisel.studies.damping_law import paper_law
 from chisel.studies.informed import InformedOptions
-from chisel.studies.paper import PAPER
 
 
 class Design(StrEnum):
@@ -58,7 +58,7 @@ class Design(StrEnum):
 MODELS = ("1d", "informed", "3d")  #: models a sweep can run
 CATEGORICAL = {"kind": KINDS}  #: parameters that take named levels, not numbers
 #: The default damping law: the paper's eq. 5.4 (α, β from ξ = 0.06 at the measured ω1*, ω2*).
-PAPER_LAW = RayleighCoefficients(PAPER["measured"]["alpha"], PAPER["measured"]["beta"])
+PAPER_LAW = paper_law().coefficients
 _FIELDS = {f.name: f for f in fields(ChiselParams)}
 _SWEEP_KEYS = {"design", "samples", "seed", "models", "h_mm", "rtol", "n_axial", "cases_3d",
                "parameters", "damping", "analysis", "region_h_mm"}
