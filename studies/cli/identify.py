@@ -5,9 +5,11 @@ from __future__ import annotations
 import argparse
 import logging
 import math
+from functools import partial
 from pathlib import Path
 
 from chisel.geometry import ChiselParams
+from chisel.studies.cli import options as opts
 from chisel.studies.cli.commands import summary
 from chisel.studies.report.output import atomic_path, format_table, print_json, save_figure
 
@@ -15,7 +17,12 @@ log = logging.getLogger(__name__)
 
 
 def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -> None:
-    """Add ``identify`` and ``synth``."""
+    """Add ``identify`` and ``synth`` (their defaults read from the options they build)."""
+    from chisel.damping.identify import IdentifyOptions
+    from chisel.damping.synthetic import RecordSpec
+
+    ident = partial(opts.default_of, IdentifyOptions)
+    spec = partial(opts.default_of, RecordSpec)
     p = sub.add_parser("identify", parents=[common], help=summary("identify"),
                        description="Identify every stable mode of each record (stabilisation "
                                    "diagram, then a least-squares fit over every sample); with "
@@ -26,9 +33,9 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
                    help="strain records: CSV, TDMS or UFF dataset 58 (.uff/.unv)")
     p.add_argument("--modes", type=int, metavar="N",
                    help="report at most N modes, the lowest (default: every stable mode)")
-    p.add_argument("--method", default="fit",  # checked by IdentifyOptions (fast startup)
-                   help="estimator reported: fit (default, the multi-mode time-domain fit), "
-                        "hilbert or logdec")
+    p.add_argument("--method",  # checked by IdentifyOptions
+                   help="estimator reported: fit (the multi-mode time-domain fit), hilbert or "
+                        f"logdec (default {ident('method')})")
     p.add_argument("--fs", type=float, metavar="HZ", help="sample rate of a strain-only CSV")
     p.add_argument("--group", help="TDMS group")
     p.add_argument("--channel", help="TDMS channel (default: the one channel that says strain)")
@@ -45,12 +52,12 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
     p.add_argument("--skip-rows", type=int, metavar="N",
                    help="CSV lines before the header (default: found: the first line followed "
                         "by numeric rows of its width)")
-    p.add_argument("--fmin", type=float, default=500.0, metavar="HZ",
-                   help="lowest mode frequency searched (500)")
+    p.add_argument("--fmin", type=float, metavar="HZ",
+                   help=f"lowest mode frequency searched (default {ident('f_min_hz'):g})")
     p.add_argument("--fmax", type=float, metavar="HZ",
                    help="highest mode searched (default: Nyquist; checked against it)")
-    p.add_argument("--hum-hz", type=float, default=50.0, metavar="HZ",
-                   help="mains frequency projected out, 0 for none (50)")
+    p.add_argument("--hum-hz", type=float, metavar="HZ",
+                   help=f"mains frequency projected out, 0 for none (default {ident('hum_hz'):g})")
     p.add_argument("--plot", type=Path, metavar="OUT.png",
                    help="write the simulated-vs-measured overlay (paper Fig. 10)")
     p.add_argument("--plot-stab", type=Path, metavar="OUT.png",
@@ -63,19 +70,24 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
     s.add_argument("--mode", nargs=3, type=float, action="append", metavar=("F_HZ", "XI", "AMP"),
                    help="a mode: natural frequency, damping ratio, amplitude (repeatable); "
                         "default: the paper's FDO1 replica")
-    s.add_argument("--fs", type=float, default=250e3, metavar="HZ",
-                   help="sample rate [Hz] (250000)")
-    s.add_argument("--duration-ms", type=float, default=20.0,
-                   help="record length after the trigger [ms] (20)")
-    s.add_argument("--pretrigger-ms", type=float, default=2.0,
-                   help="record length before the impact [ms] (2)")
-    s.add_argument("--snr-db", type=float, default=40.0,
-                   help="signal-to-noise ratio of the white noise added [dB] (40)")
-    s.add_argument("--bits", type=int, default=16, help="ADC resolution [bits] (16)")
+    s.add_argument("--fs", type=float, metavar="HZ",
+                   help=f"sample rate [Hz] (default {spec('sample_rate'):g})")
+    s.add_argument("--duration-ms", type=float,
+                   help=f"record length after the trigger [ms] (default "
+                        f"{1e3 * spec('duration'):g})")
+    s.add_argument("--pretrigger-ms", type=float,
+                   help=f"record length before the impact [ms] (default "
+                        f"{1e3 * spec('pretrigger'):g})")
+    s.add_argument("--snr-db", type=float,
+                   help=f"signal-to-noise ratio of the white noise added [dB] (default "
+                        f"{spec('snr_db'):g})")
+    s.add_argument("--bits", type=int, help=f"ADC resolution [bits] (default {spec('bits')})")
     s.add_argument("--full-scale", type=float, help="ADC range +-FS [strain] (clips above)")
-    s.add_argument("--dc", type=float, default=0.0, help="DC offset [strain]")
-    s.add_argument("--hum", type=float, default=0.0, help="50 Hz hum amplitude [strain]")
-    s.add_argument("--seed", type=int, default=0, help="noise seed (0)")
+    s.add_argument("--dc", type=float, help=f"DC offset [strain] (default {spec('dc_offset'):g})")
+    s.add_argument("--hum", type=float,
+                   help=f"{spec('hum_hz'):g} Hz hum amplitude [strain] (default "
+                        f"{spec('hum_amplitude'):g})")
+    s.add_argument("--seed", type=int, help=f"noise seed (default {spec('seed')})")
     s.set_defaults(func=run_synth)
 
 
@@ -87,10 +99,12 @@ def _options(args: argparse.Namespace):
 
     if args.fs is not None and not args.fs > 0:
         raise ValueError(f"--fs must be > 0 Hz, got {args.fs}")
-    if not (math.isfinite(args.hum_hz) and args.hum_hz >= 0):
-        raise ValueError(f"--hum-hz must be a number >= 0 Hz (0: none), got {args.hum_hz}")
-    return IdentifyOptions(n_modes=args.modes, method=args.method, f_min_hz=args.fmin,
-                           f_max_hz=args.fmax, hum_hz=args.hum_hz or None)
+    given = {k: v for k, v in {"n_modes": args.modes, "method": args.method,
+                               "f_min_hz": args.fmin, "f_max_hz": args.fmax}.items()
+             if v is not None}
+    if args.hum_hz is not None:
+        given["hum_hz"] = args.hum_hz or None  # 0: no hum
+    return IdentifyOptions(**given)
 
 
 def _plot_path(base: Path, file: Path, several: bool) -> Path:
@@ -241,10 +255,11 @@ def run_synth(args: argparse.Namespace, params: ChiselParams) -> int:
     from chisel.damping.synthetic import SyntheticMode, generate, write_csv, write_tdms
     from chisel.studies.overlay import paper_replica_spec
 
-    fields = {"sample_rate": args.fs, "duration": args.duration_ms * 1e-3,
-              "pretrigger": args.pretrigger_ms * 1e-3, "snr_db": args.snr_db, "bits": args.bits,
-              "full_scale": args.full_scale, "dc_offset": args.dc, "hum_amplitude": args.hum,
-              "seed": args.seed}
+    ms = {"duration": args.duration_ms, "pretrigger": args.pretrigger_ms}
+    given = {"sample_rate": args.fs, "snr_db": args.snr_db, "bits": args.bits,
+             "full_scale": args.full_scale, "dc_offset": args.dc, "hum_amplitude": args.hum,
+             "seed": args.seed} | {k: None if v is None else v * 1e-3 for k, v in ms.items()}
+    fields = {k: v for k, v in given.items() if v is not None}
     if args.mode:
         from chisel.damping.synthetic import RecordSpec
 
