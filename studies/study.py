@@ -296,7 +296,7 @@ def run_study(source: SolidSource, options: StudyOptions, *, cache: StepCache,
             checks = convergence_3d(source, options.sweep_options(), cache=cache)
     with cache.timed("pictures"):
         pictures = write_renders(renders, out, gif=options.gif)
-        figures = write_figures(source.params, paper=paper, conv1d=conv1d,
+        figures = write_figures(source, paper=paper, conv1d=conv1d,
                                 comparison=comparison, gauge=gauge, out=out)
     meta = StudyMeta(options=options, params=source.params,
                      seconds=time.perf_counter() - start,

@@ -20,8 +20,8 @@ from chisel.studies.report.output import save_figure, write_text
 
 if TYPE_CHECKING:
     from chisel.fem1d import Rod
-    from chisel.geometry import ChiselParams
     from chisel.geometry.slicing import SlicedProfile
+    from chisel.geometry.source import SolidSource
     from chisel.studies.comparison import Comparison
     from chisel.studies.convergence.certified import CertifiedFrequencies
     from chisel.studies.damping_law import DampingLaw
@@ -105,20 +105,20 @@ def write_renders(renders: RenderSet, out: Path, *, gif: bool) -> RenderedModes:
     return RenderedModes(modes=tuple(rows), gif=animation, vtu=vtu, viewer="viewer.html")
 
 
-def write_figures(params: ChiselParams, *, paper: PaperResult | None,
+def write_figures(source: SolidSource, *, paper: PaperResult | None,
                   conv1d: ConvergenceResult, comparison: Comparison,
                   gauge: tuple[Measurement3D, ...] | None, out: Path) -> Figures:
     """Every figure of a study, drawn from its typed results.
 
-    ``paper``: a :class:`chisel.studies.paper.PaperResult` (None: no Fig. 6);
+    ``source``: the solid (its sliced rod's gauge strain); ``paper``: a
+    :class:`chisel.studies.paper.PaperResult` (None: no Fig. 6);
     ``comparison``: a :class:`chisel.studies.comparison.Comparison` (the sliced rod's gauge
     strain under its damping law, A(z), the certified levels); ``gauge``: the Fig. 6 3D
     panel's records (None: no 3D panel).
     """
-    from chisel.fem1d.sliced import sliced_rod
+    from chisel.fem1d.rods import source_sliced_rod
 
-    rod = sliced_rod(comparison.profile, youngs_modulus=params.youngs_modulus_pa,
-                     density=params.density_kg_m3, gauge=comparison.source.gauge_z_mm * 1e-3)
+    rod = source_sliced_rod(source)
     save_figure(error_figure([conv1d], title=f"1D rod: {conv1d.level_labels[0]} refined"),
                 out / "convergence_1d.png", dpi=110)
     certified = comparison.certified
