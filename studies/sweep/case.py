@@ -41,6 +41,7 @@ from chisel.fem1d.rods import nominal_rod, paper_rod
 from chisel.geometry import ChiselParams, variant_profile
 from chisel.studies.informed import InformedOptions
 from chisel.studies.steps import step_key
+from chisel.studies.sweep.spec import SweepSpec
 
 if TYPE_CHECKING:
     from chisel.fem3d.axial import AxialModes
@@ -57,8 +58,8 @@ class CaseOptions:
 
     n_axial: int = 4  #: axial modes per model
     run_3d: bool = False  #: also solve the 3D model
-    h_mm: float = 12.0  #: 3D: the coarsest certified level [mm]
-    rtol: float = 1e-2  #: 3D: the certified sequence's request [-]
+    h_mm: float = SweepSpec.h_mm  #: 3D: the coarsest certified level [mm]
+    rtol: float = SweepSpec.rtol  #: 3D: the certified sequence's request [-]
     damping: RayleighCoefficients = UNDAMPED  #: the Rayleigh law for the damping ratios
     cache_dir: str | None = None  #: mesh cache (default: ``$CHISEL_CACHE``); not in the key
     run_informed: bool = False  #: also the informed rod

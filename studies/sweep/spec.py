@@ -169,13 +169,19 @@ def parse_spec(data: dict[str, Any]) -> SweepSpec:
     analysis = _table(sweep, "analysis")
     _no_unknown(analysis, {"map", "threshold"}, "sweep.analysis")
     return SweepSpec(
-        design=design, axes=axes, samples=samples, seed=_int(sweep, "seed", 1, lo=0),
-        models=models, h_mm=_positive(sweep, "h_mm", 12.0), rtol=_rtol(sweep),
-        n_axial=_int(sweep, "n_axial", 4, lo=1), cases_3d=_cases_3d(sweep),
+        design=design, axes=axes, samples=samples, seed=_int(sweep, "seed", _default("seed"), lo=0),
+        models=models, h_mm=_positive(sweep, "h_mm", _default("h_mm")), rtol=_rtol(sweep),
+        n_axial=_int(sweep, "n_axial", _default("n_axial"), lo=1), cases_3d=_cases_3d(sweep),
         damping=_damping(_table(sweep, "damping")),
         map_axes=_map_axes(analysis.get("map"), axes),
-        threshold=_positive(analysis, "threshold", 0.01, where="sweep.analysis"),
+        threshold=_positive(analysis, "threshold", _default("threshold"),
+                            where="sweep.analysis"),
         informed=_informed(sweep))
+
+
+def _default(name: str) -> Any:
+    """The default of :class:`SweepSpec` field ``name`` (a key the spec leaves out)."""
+    return SweepSpec.__dataclass_fields__[name].default
 
 
 def _no_unknown(table: dict[str, Any], allowed: set[str], where: str) -> None:
@@ -308,7 +314,7 @@ def _positive(table: dict[str, Any], name: str, default: float, *, where: str = 
 
 
 def _rtol(sweep: dict[str, Any]) -> float:
-    value = _positive(sweep, "rtol", 1e-2)
+    value = _positive(sweep, "rtol", _default("rtol"))
     if not value < 0.1:
         raise ValueError(f"sweep.rtol must be in (0, 0.1), got {value!r}")
     return value
