@@ -30,14 +30,14 @@ from typing import Any
 
 import numpy as np
 from chisel.fem3d.classify import AXIAL_MIN, ModeClasses, classify_modes
+from chisel.fem3d.factor import single_threaded_blas
 from chisel.fem3d.forms import Material
 from chisel.fem3d.modal import (
     Assembly,
     ModalSolveError,
     Modes3D,
     assemble,
-    count_modes_below,
-    modes_from_assembly,
+    modes_below_cutoff,
 )
 from numpy.typing import NDArray
 
@@ -202,23 +202,18 @@ def _below_cutoff(assembly: Assembly, cutoff_hz: float, factorization: str,
                   info: dict[str, Any]) -> _Spectrum:
     """Every mode below ``cutoff_hz`` (+2 above), checked against the inertia count, classified.
 
-    ``info`` accumulates the wall times.
+    ``info`` accumulates the wall times. OpenBLAS runs on one thread throughout: its threads
+    would only contend with MKL's (PARDISO's, which spin on after each call) over vector work.
     """
     start = time.perf_counter()
-    cutoff_hz, count = count_modes_below(assembly, cutoff_hz)
-    log.info("cutoff %.0f Hz: %d eigenvalues below (inertia)", cutoff_hz, count)
-    counted = time.perf_counter()
-    n_rigid = 0 if assembly.fixed_dofs.size else 6
-    modes = modes_from_assembly(assembly, n_modes=count - n_rigid + 2,
-                                factorization=factorization)
-    found = int((modes.frequencies_hz < cutoff_hz).sum()) + len(modes.rigid_eigenvalues)
-    if found != count:
-        raise ModalSolveError(
-            f"missed modes: {found} computed below {cutoff_hz:.0f} Hz, inertia says {count}")
-    solved = time.perf_counter()
-    classes = classify_modes(modes)
-    info.update(count_s=info["count_s"] + counted - start,
-                solve_s=info["solve_s"] + solved - counted,
-                classify_s=info["classify_s"] + time.perf_counter() - solved, **modes.info)
+    with single_threaded_blas():
+        modes, cutoff_hz, count = modes_below_cutoff(assembly, cutoff_hz, extra=2,
+                                                     factorization=factorization)
+        solved = time.perf_counter()
+        classes = classify_modes(modes)
+    counted = modes.info["count_s"]
+    info.update({**modes.info, "count_s": info["count_s"] + counted,
+                 "solve_s": info["solve_s"] + solved - start - counted,
+                 "classify_s": info["classify_s"] + time.perf_counter() - solved})
     return _Spectrum(modes=modes, classes=classes, cutoff_hz=cutoff_hz,
                      count_below_cutoff=count)

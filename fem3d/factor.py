@@ -123,6 +123,21 @@ class PardisoFactor:
         self.n_solves = 0
         self._call(12, np.zeros(self.n))
 
+    def refactor(self, upper: sp.csr_matrix) -> None:
+        """Factorize ``upper`` in place of the current matrix: only the numerical phase when its
+        sparsity pattern is the one analysed (K − σ'M after K − σM), the ordering and symbolic
+        analysis again otherwise."""
+        upper.sort_indices()
+        same = np.array_equal(upper.indptr, self._ia) and np.array_equal(upper.indices, self._ja)
+        self._data = np.ascontiguousarray(upper.data, dtype=np.float64)
+        if same:
+            self._call(22, np.zeros(self.n))
+            return
+        self.release()
+        self._ia = np.ascontiguousarray(upper.indptr, dtype=np.int32)
+        self._ja = np.ascontiguousarray(upper.indices, dtype=np.int32)
+        self._call(12, np.zeros(self.n))
+
     def _call(self, phase: int, b: NDArray[np.float64]) -> NDArray[np.float64]:
         b = np.asfortranarray(b, dtype=np.float64)
         x = np.zeros_like(b)
@@ -196,6 +211,52 @@ def factorize(K: sp.csr_matrix, M: sp.csr_matrix, sigma: float, *,
     raise ValueError(f"factorization must be one of {FACTORIZATIONS}, got {method!r}")
 
 
+class ShiftedFactors:
+    """PARDISO factors of K − σM for one σ after another, on one ordering and symbolic
+    analysis (the pattern of K − σM is the same for every σ): the inertia count at a cutoff
+    and the shift of the Lanczos iteration share it. Use as a context manager.
+
+    ``K`` and ``M`` are upper triangles; the factor :meth:`at` returns is valid until the next
+    call of :meth:`at`.
+    """
+
+    def __init__(self, K: sp.csr_matrix, M: sp.csr_matrix) -> None:
+        self._K, self._M = K, M
+        self._factor: PardisoFactor | None = None
+
+    def at(self, sigma: float) -> PardisoFactor:
+        """The factor of K − ``sigma`` M."""
+        if self._factor is None:
+            self._factor = PardisoFactor(self._K - sigma * self._M)
+        else:
+            self._factor.refactor(self._K - sigma * self._M)
+        return self._factor
+
+    def inertia_below(self, sigma: float) -> int:
+        """Number of eigenvalues λ < ``sigma`` of K x = λ M x (Sylvester inertia of K − σM).
+
+        Raises
+        ------
+        RuntimeError
+            If PARDISO perturbed pivots, so that the count could be wrong.
+        """
+        factor = self.at(sigma)
+        if factor.perturbed_pivots:
+            raise RuntimeError(
+                f"inertia of K - sigma M at sigma = {sigma:.6g} is unreliable: "
+                f"{factor.perturbed_pivots} perturbed pivots (sigma too close to an eigenvalue)"
+            )
+        return factor.negative_eigenvalues
+
+    def __enter__(self) -> ShiftedFactors:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._factor is not None:
+            self._factor.release()
+            self._factor = None
+
+
 def upper_triangle(A: sp.csr_matrix) -> sp.csr_matrix:
     """The upper triangle (diagonal included) of a CSR matrix, by masking its own arrays.
 
@@ -237,20 +298,7 @@ def symmetric_operator(U: sp.csr_matrix) -> Any:
 
 def count_eigenvalues_below(K: sp.csr_matrix, M: sp.csr_matrix, sigma: float) -> int:
     """Number of eigenvalues λ < ``sigma`` of K x = λ M x (Sylvester inertia of K − σM), given
-    the upper triangles of K and M.
-
-    Raises
-    ------
-    RuntimeError
-        If PARDISO perturbed pivots, so that the count could be wrong.
-    """
-    factor = PardisoFactor(K - sigma * M)
-    try:
-        if factor.perturbed_pivots:
-            raise RuntimeError(
-                f"inertia of K - sigma M at sigma = {sigma:.6g} is unreliable: "
-                f"{factor.perturbed_pivots} perturbed pivots (sigma too close to an eigenvalue)"
-            )
-        return factor.negative_eigenvalues
-    finally:
-        factor.release()
+    the upper triangles of K and M (:meth:`ShiftedFactors.inertia_below`, which raises
+    ``RuntimeError`` on perturbed pivots)."""
+    with ShiftedFactors(K, M) as factors:
+        return factors.inertia_below(sigma)

@@ -15,9 +15,11 @@ Public API (stable; used by ``studies``)
     factorization of K − σM (PARDISO by default), M-orthonormal.
 ``modes_from_assembly(assembly, *, n_modes, ...) -> Modes3D``
     The same on an existing assembly (no second assembly when more modes are needed).
+``modes_below_cutoff(assembly, cutoff_hz, *, extra) -> (Modes3D, cutoff_hz, count)``
+    Every mode below a cutoff (and ``extra`` above), proved complete by the inertia count,
+    which shares the Lanczos factorization's symbolic analysis.
 ``count_modes_below(assembly, cutoff_hz) -> (cutoff_hz, count)``
-    How many eigenvalues lie below a cutoff (Sylvester inertia), the completeness proof of
-    :mod:`chisel.fem3d.axial` and :mod:`chisel.fem3d.response`.
+    How many eigenvalues lie below a cutoff (Sylvester inertia), the completeness proof.
 :class:`Modes3D`
     ``eigenvalues`` (ω² [rad²/s²]), ``frequencies_hz``, ``shapes`` (basis.N, n) with zeros on
     the clamp, ``residuals`` (‖Kx − ω²Mx‖/‖Kx‖), ``orthogonality_error`` (max |ΦᵀMΦ − I|),
@@ -42,7 +44,7 @@ import functools
 import logging
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -50,7 +52,7 @@ import scipy.sparse as sp
 from chisel.damping.rayleigh import NaturalFrequencies
 from chisel.fem3d import kernels
 from chisel.fem3d.factor import (
-    count_eigenvalues_below,
+    ShiftedFactors,
     factorize,
     full_from_upper,
     single_threaded_blas,
@@ -311,27 +313,32 @@ def _check(K: sp.csr_matrix, M: sp.csr_matrix, w2: NDArray,
     return residuals, ortho
 
 
-def _lanczos(K, M, *, k: int, sigma: float, factorization: str) -> tuple[NDArray, NDArray, dict]:
-    """``eigsh`` shift-invert around ``sigma`` with one factorization of K − σM (K, M: upper
+def _lanczos(K, M, *, k: int, sigma: float, factor: Any) -> tuple[NDArray, NDArray, dict]:
+    """``eigsh`` shift-invert around ``sigma`` with ``factor`` of K − σM (K, M: upper
     triangles; in this mode ARPACK applies M and (K − σM)⁻¹, never K itself)."""
     from scipy.sparse.linalg import LinearOperator, eigsh
 
-    start = time.perf_counter()
-    factor = factorize(K, M, sigma, method=factorization)
-    factored = time.perf_counter()
-    try:
-        op = LinearOperator(K.shape, matvec=factor.solve, dtype=np.float64)
-        v0 = np.random.default_rng(0).standard_normal(K.shape[0])
-        with single_threaded_blas():
-            w2, X = eigsh(symmetric_operator(K), k=k, M=symmetric_operator(M), sigma=sigma,
-                          which="LM", OPinv=op, v0=v0,
-                          ncv=min(K.shape[0], k + LANCZOS_EXTRA_VECTORS))
-    finally:
-        factor.release()
-    info = {"factorization": factorization, "factorize_s": factored - start,
-            "lanczos_s": time.perf_counter() - factored, "n_solves": factor.n_solves}
+    start, solves = time.perf_counter(), factor.n_solves
+    op = LinearOperator(K.shape, matvec=factor.solve, dtype=np.float64)
+    v0 = np.random.default_rng(0).standard_normal(K.shape[0])
+    with single_threaded_blas():
+        w2, X = eigsh(symmetric_operator(K), k=k, M=symmetric_operator(M), sigma=sigma,
+                      which="LM", OPinv=op, v0=v0,
+                      ncv=min(K.shape[0], k + LANCZOS_EXTRA_VECTORS))
+    info = {"lanczos_s": time.perf_counter() - start, "n_solves": factor.n_solves - solves}
     order = np.argsort(w2)
     return w2[order], X[:, order], info
+
+
+def _count_below(factors: ShiftedFactors, cutoff_hz: float) -> tuple[float, int]:
+    """(cutoff [Hz], number of eigenvalues below it) by the inertia of K − (2π f_cut)² M, the
+    cutoff nudged up by 0.1 % (at most 3 times) while it sits on an eigenvalue."""
+    for _ in range(4):
+        try:
+            return cutoff_hz, factors.inertia_below((2 * math.pi * cutoff_hz) ** 2)
+        except RuntimeError:
+            cutoff_hz *= 1.001
+    raise ModalSolveError(f"no reliable inertia count near {cutoff_hz:.6g} Hz")
 
 
 def count_modes_below(assembly: Assembly, cutoff_hz: float) -> tuple[float, int]:
@@ -343,13 +350,8 @@ def count_modes_below(assembly: Assembly, cutoff_hz: float) -> tuple[float, int]
     ModalSolveError
         If no nudged cutoff gave a reliable count (PARDISO perturbed pivots every time).
     """
-    K, M = assembly.stiffness_upper, assembly.mass_upper
-    for _ in range(4):
-        try:
-            return cutoff_hz, count_eigenvalues_below(K, M, (2 * math.pi * cutoff_hz) ** 2)
-        except RuntimeError:
-            cutoff_hz *= 1.001
-    raise ModalSolveError(f"no reliable inertia count near {cutoff_hz:.6g} Hz")
+    with ShiftedFactors(assembly.stiffness_upper, assembly.mass_upper) as factors:
+        return _count_below(factors, cutoff_hz)
 
 
 def _fix_signs(X: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -359,16 +361,31 @@ def _fix_signs(X: NDArray[np.float64]) -> NDArray[np.float64]:
 
 
 def modes_from_assembly(
-    assembly: Assembly, *, n_modes: int, shift_hz: float = 1000.0, factorization: str = "pardiso"
+    assembly: Assembly, *, n_modes: int, shift_hz: float = 1000.0, factorization: str = "pardiso",
+    factors: ShiftedFactors | None = None,
 ) -> Modes3D:
-    """The lowest ``n_modes`` elastic modes of an assembled solid (see module docstring)."""
+    """The lowest ``n_modes`` elastic modes of an assembled solid (see module docstring).
+
+    ``factors``: PARDISO factorizations of this assembly's pencil to reuse (the symbolic
+    analysis of an inertia count just made); ``factorization`` is then PARDISO.
+    """
     free_free = assembly.fixed_dofs.size == 0
     k = n_modes + (6 if free_free else 0)
     if not 1 <= k < assembly.n_dofs:
         raise ValueError(f"n_modes must be in [1, {assembly.n_dofs - 7}], got {n_modes}")
     K, M = assembly.stiffness_upper, assembly.mass_upper
     sigma = -((2.0 * math.pi * shift_hz) ** 2)
-    w2, X, info = _lanczos(K, M, k=k, sigma=sigma, factorization=factorization)
+    start = time.perf_counter()
+    factor = factors.at(sigma) if factors is not None else factorize(K, M, sigma,
+                                                                      method=factorization)
+    factored = time.perf_counter()
+    try:
+        w2, X, info = _lanczos(K, M, k=k, sigma=sigma, factor=factor)
+    finally:
+        if factors is None:
+            factor.release()
+    info = {"factorization": "pardiso" if factors is not None else factorization,
+            "factorize_s": factored - start, **info}
     rigid = np.zeros(0)
     if free_free:
         is_rigid = w2 < RIGID_REL * w2.max()
@@ -381,6 +398,36 @@ def modes_from_assembly(
              residuals.max(initial=0.0))
     return Modes3D(eigenvalues=w2, shapes=shapes, residuals=residuals, orthogonality_error=ortho,
                    assembly=assembly, sigma=sigma, rigid_eigenvalues=rigid, info=info)
+
+
+def modes_below_cutoff(assembly: Assembly, cutoff_hz: float, *, extra: int,
+                       factorization: str = "pardiso") -> tuple[Modes3D, float, int]:
+    """Every elastic mode below ``cutoff_hz`` and ``extra`` above it, proved complete by the
+    inertia count; the count and the Lanczos shift share one symbolic analysis (PARDISO).
+
+    Returns
+    -------
+    (Modes3D, cutoff [Hz] as nudged by :func:`count_modes_below`, eigenvalues below it)
+
+    Raises
+    ------
+    ModalSolveError
+        If the modes computed below the cutoff are fewer than the inertia count says.
+    """
+    n_rigid = 0 if assembly.fixed_dofs.size else 6
+    start = time.perf_counter()
+    with ShiftedFactors(assembly.stiffness_upper, assembly.mass_upper) as factors:
+        cutoff_hz, count = _count_below(factors, cutoff_hz)
+        counted = time.perf_counter() - start
+        log.info("cutoff %.0f Hz: %d eigenvalues below (inertia)", cutoff_hz, count)
+        modes = modes_from_assembly(assembly, n_modes=count - n_rigid + extra,
+                                    factorization=factorization,
+                                    factors=factors if factorization == "pardiso" else None)
+    found = int((modes.frequencies_hz < cutoff_hz).sum()) + len(modes.rigid_eigenvalues)
+    if found != count:
+        raise ModalSolveError(
+            f"missed modes: {found} computed below {cutoff_hz:.0f} Hz, inertia says {count}")
+    return replace(modes, info={"count_s": counted, **modes.info}), cutoff_hz, count
 
 
 def solve_modes(

@@ -40,10 +40,8 @@ import numpy as np
 from chisel.damping import RayleighCoefficients, damped_modes
 from chisel.fem3d.modal import (
     Assembly,
-    ModalSolveError,
     Modes3D,
-    count_modes_below,
-    modes_from_assembly,
+    modes_below_cutoff,
 )
 from numpy.typing import ArrayLike, NDArray
 
@@ -140,17 +138,10 @@ def modes_below(assembly: Assembly, cutoff_hz: float, *, factorization: str = "p
     """
     if not cutoff_hz > 0.0:
         raise ValueError(f"cutoff must be > 0 Hz, got {cutoff_hz}")
-    cutoff_hz, count = count_modes_below(assembly, cutoff_hz)
-    n_rigid = 0 if assembly.fixed_dofs.size else 6
-    if count - n_rigid < 1:
+    modes, cutoff_hz, count = modes_below_cutoff(assembly, cutoff_hz, extra=1,
+                                                 factorization=factorization)
+    if count - len(modes.rigid_eigenvalues) < 1:
         raise ValueError(f"no elastic mode below the cutoff {cutoff_hz:.6g} Hz")
-    log.info("cutoff %.0f Hz: %d modes below (inertia)", cutoff_hz, count - n_rigid)
-    modes = modes_from_assembly(assembly, n_modes=count - n_rigid + 1,
-                                factorization=factorization)
-    found = int((modes.frequencies_hz < cutoff_hz).sum()) + len(modes.rigid_eigenvalues)
-    if found != count:
-        raise ModalSolveError(f"missed modes: {found} computed below {cutoff_hz:.0f} Hz, "
-                              f"inertia says {count}")
     return modes
 
 
