@@ -26,7 +26,7 @@ from typing import Protocol
 import numpy as np
 from chisel.damping.rayleigh import RayleighCoefficients, rayleigh_coefficients
 from numpy.typing import NDArray
-from scipy.stats import chi2 as chi2_dist
+from scipy.special import chdtrc
 
 CONSISTENT_P = 0.01  #: a Rayleigh law is rejected below this chi² p-value
 XI_RESOLUTION_REL = 1e-9  #: least σ_i/ξ_i: the time fit's solver tolerance (module docstring)
@@ -99,8 +99,8 @@ def rayleigh_test(residuals: NDArray[np.float64], sigma: NDArray[np.float64],
     if reason:
         return RayleighTest(math.nan, n - 2, math.nan, CONSISTENT_P, sigma, sys_modes, reason)
     chi2 = float(np.sum((residuals / sigma) ** 2))
-    return RayleighTest(chi2, n - 2, float(chi2_dist.sf(chi2, n - 2)), CONSISTENT_P, sigma,
-                        sys_modes)
+    p_value = float(chdtrc(n - 2, chi2))  # P(χ²_{n−2} ≥ χ²), scipy.stats.chi2.sf
+    return RayleighTest(chi2, n - 2, p_value, CONSISTENT_P, sigma, sys_modes)
 
 
 @dataclass(frozen=True)
