@@ -1,8 +1,8 @@
 r"""Single-mode decay estimators on a band-passed mode: logarithmic decrement and Hilbert envelope.
 
-Band-pass: a zero-phase 4th-order Butterworth (``sosfiltfilt``) from f/(1+w) to f(1+w), w the
-smaller of ``BAND_MAX`` and half the log-distance to the nearest other mode, but at least
-4ξ̂ + 2/(fT) so the filter does not narrow the mode. Its start-up transient is skipped:
+Band-pass: a zero-phase 4th-order Butterworth (:mod:`chisel.damping.filters`) from f/(1+w) to
+f(1+w), w the smaller of ``BAND_MAX`` and half the log-distance to the nearest other mode, but
+at least 4ξ̂ + 2/(fT) so the filter does not narrow the mode. Its start-up transient is skipped:
 samples before ``SKIP_TIME_CONSTANTS`` of the filter's ring-down time 1/(2πfw) are not used,
 and samples below ``NOISE_SIGMAS`` × the band-passed noise are not used either.
 
@@ -23,9 +23,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from chisel.damping.filters import analytic_signal, zero_phase_band_pass
 from chisel.damping.rayleigh import xi_from_log_decrement
 from numpy.typing import NDArray
-from scipy.signal import butter, hilbert, sosfiltfilt
 
 BAND_MAX = 0.35  #: largest relative half-band of the band-pass
 SKIP_TIME_CONSTANTS = 4.0  #: filter ring-down time constants 1/(2πfw) skipped at the start
@@ -53,8 +53,7 @@ def band_pass(y: NDArray[np.float64], sample_rate: float, f_hz: float, others: l
         w = min(w, 0.5 * abs(math.log(g / f_hz)))
     w = max(w, 4.0 * xi_guess + 2.0 * sample_rate / (f_hz * len(y)), 0.02)
     hi = min(f_hz * (1.0 + w), 0.49 * sample_rate)
-    sos = butter(4, [f_hz / (1.0 + w), hi], btype="bandpass", fs=sample_rate, output="sos")
-    return sosfiltfilt(sos, y), w
+    return zero_phase_band_pass(y, sample_rate, f_hz / (1.0 + w), hi), w
 
 
 def _usable(x_env: NDArray[np.float64], noise: float, skip: int) -> slice:
@@ -139,7 +138,7 @@ def hilbert_envelope(y: NDArray[np.float64], sample_rate: float, f_hz: float, *,
                      others: list[float], xi_guess: float = 0.01) -> DecayEstimate:
     """ξ from a weighted straight-line fit of the log Hilbert envelope of the band-passed mode."""
     x, w = band_pass(y, sample_rate, f_hz, others, xi_guess)
-    z = hilbert(x)
+    z = analytic_signal(x)
     env = np.abs(z)
     skip = int(_skip(sample_rate, f_hz, w))
     noise_bp = _band_noise(x, noise, sample_rate, f_hz, w)

@@ -362,3 +362,10 @@ LOVE_SLICED_REL = 1e-5
 #: the fitted chisel against the target; the fixed point stops when the length moves by less
 #: than xtol = 1e-4, and f ~ 1/L, so the target is met to about that.
 CALIBRATED_INFORMED_REL = 2e-4
+# --- damping: numpy replacements of scipy.signal ---
+
+#: FFT band-pass vs scipy's sosfiltfilt of the same Butterworth design, relative to the output's
+#: peak: 1e-14 to 3e-13 measured (round-off of the two recursions and of FFTs; the FFT grid's
+#: wrap is below filters.IMPULSE_TAIL), 2e-9 for a 600 Hz, ±2 % band on 100 samples (the
+#: recursion's round-off on poles 1e-4 from the unit circle).
+BAND_PASS_VS_SCIPY_REL = 1e-8

@@ -3,11 +3,59 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
+from chisel.damping.filters import analytic_signal, butter_band_pass, zero_phase_band_pass
 from chisel.damping.rayleighfit import rayleigh_test
+from scipy.signal import butter, hilbert, sosfiltfilt
 from scipy.stats import chi2
+from tolerances import BAND_PASS_VS_SCIPY_REL
+
+FS = 250e3  #: sample rate of the records [Hz]
+#: (centre [Hz], relative half-band): the narrowest and widest bands band_pass uses, low to high
+BANDS = ((600.0, 0.02), (5600.0, 0.02), (5600.0, 0.35), (15800.0, 0.1), (100e3, 0.22))
+
+
+def _decay(n: int) -> np.ndarray:
+    """Two decaying modes, an offset and noise: what the single-mode estimators band-pass."""
+    t = np.arange(n) / FS
+    rng = np.random.default_rng(n)
+    return (np.exp(-300 * t) * np.sin(2 * np.pi * 5600 * t)
+            + 0.3 * np.exp(-900 * t) * np.sin(2 * np.pi * 15800 * t + 1.0)
+            + 1e-3 * rng.standard_normal(n) + 0.01)
 
 
 def test_rayleigh_p_value_is_the_chi2_survival_function():
     residuals, sigma = np.array([1.0, -2.0, 0.5, 3.0]), np.full(4, 0.7)
     test = rayleigh_test(residuals, sigma, np.zeros(4))
     assert test.p_value == chi2.sf(test.statistic, 2)
+
+
+@pytest.mark.parametrize(("f_hz", "w"), BANDS)
+def test_butter_band_pass_is_scipys_design(f_hz, w):
+    lo, hi = f_hz / (1 + w), min(f_hz * (1 + w), 0.49 * FS)
+    _, poles, gain = butter(4, [lo, hi], btype="bandpass", fs=FS, output="zpk")
+    ours, our_gain = butter_band_pass(4, lo, hi, FS)
+    np.testing.assert_allclose(np.sort_complex(ours), np.sort_complex(poles), rtol=1e-14)
+    assert our_gain == pytest.approx(gain, rel=1e-12)
+
+
+@pytest.mark.parametrize("n", [100, 1001, 5000])
+@pytest.mark.parametrize(("f_hz", "w"), BANDS)
+def test_zero_phase_band_pass_is_sosfiltfilt(n, f_hz, w):
+    x = _decay(n)
+    lo, hi = f_hz / (1 + w), min(f_hz * (1 + w), 0.49 * FS)
+    sos = butter(4, [lo, hi], btype="bandpass", fs=FS, output="sos")
+    expected = sosfiltfilt(sos, x)
+    error = np.abs(zero_phase_band_pass(x, FS, lo, hi) - expected).max()
+    assert error <= BAND_PASS_VS_SCIPY_REL * np.abs(expected).max()
+
+
+def test_zero_phase_band_pass_needs_more_than_its_extension():
+    with pytest.raises(ValueError, match="more than 27 samples"):
+        zero_phase_band_pass(np.ones(27), FS, 5e3, 6e3)
+
+
+@pytest.mark.parametrize("n", [1000, 1001])
+def test_analytic_signal_is_hilbert(n):
+    x = _decay(n)
+    np.testing.assert_allclose(analytic_signal(x), hilbert(x), rtol=0, atol=1e-15)
