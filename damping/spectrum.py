@@ -16,6 +16,7 @@ Method, stated once:
   stands above the noise of a shorter spectrum. A peak counts if it exceeds the spectrum's
   median (a robust noise floor) by ``threshold_db`` and stands ``PROMINENCE_DB`` over the higher
   of the valleys either side (so noise ripple on a strong mode's skirt is not a peak).
+  Peaks closer than ``2 PAD`` bins are one, the higher (:func:`find_peaks`).
 """
 
 from __future__ import annotations
@@ -25,7 +26,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.signal import find_peaks
 
 PAD = 4  #: zero-padding factor
 MIN_SEGMENT = 256  #: shortest spectrum of the multi-resolution detection [samples]
@@ -65,6 +65,58 @@ def spectrum(signal: NDArray[np.float64], sample_rate: float, *, pad: int = PAD)
     return Spectrum(np.fft.rfftfreq(pad * n, 1.0 / sample_rate), mag, sample_rate / n)
 
 
+def _local_maxima(x: NDArray[np.float64]) -> NDArray[np.intp]:
+    """Samples higher than both neighbours; a flat top counts once, at its middle (rounded
+    down). Not at either end of ``x``."""
+    change = np.flatnonzero(x[1:] != x[:-1]) + 1
+    first = np.concatenate([[0], change])
+    last = np.concatenate([change, [len(x)]]) - 1
+    v = x[first]
+    top = (v[1:-1] > v[:-2]) & (v[1:-1] > v[2:])
+    return (first[1:-1][top] + last[1:-1][top]) // 2
+
+
+def _apart(peaks: NDArray[np.intp], heights: NDArray[np.float64],
+           distance: float) -> NDArray[np.bool_]:
+    """Which ``peaks`` stay when, highest first, each drops the others nearer than
+    ``distance`` samples (rounded up)."""
+    keep = np.ones(len(peaks), bool)
+    for j in np.argsort(heights)[::-1]:
+        if keep[j]:
+            near = np.abs(peaks - peaks[j]) < math.ceil(distance)
+            near[j] = False
+            keep[near] = False
+    return keep
+
+
+def _prominences(x: NDArray[np.float64], peaks: NDArray[np.intp]) -> NDArray[np.float64]:
+    """x[p] − the higher of the lowest values between p and the nearest higher sample (or the
+    end of ``x``) on either side."""
+    out = np.empty(len(peaks))
+    for i, p in enumerate(peaks):
+        higher = ~(x <= x[p])
+        left, right = np.flatnonzero(higher[:p]), np.flatnonzero(higher[p + 1:])
+        lo = left[-1] + 1 if left.size else 0
+        hi = p + 1 + right[0] if right.size else len(x)
+        out[i] = x[p] - max(x[lo:p + 1].min(), x[p:hi].min())
+    return out
+
+
+def find_peaks(x: NDArray[np.float64], *, height: float, prominence: float,
+               distance: float) -> NDArray[np.intp]:
+    """Indices of the peaks of ``x``, as ``scipy.signal.find_peaks`` with these three conditions.
+
+    The local maxima (:func:`_local_maxima`) at least ``height``; of those closer than
+    ``distance`` samples, the highest (:func:`_apart`); of those, the ones whose prominence
+    (:func:`_prominences`) is at least ``prominence``.
+    """
+    x = np.asarray(x, float)
+    peaks = _local_maxima(x)
+    peaks = peaks[x[peaks] >= height]
+    peaks = peaks[_apart(peaks, x[peaks], distance)]
+    return peaks[_prominences(x, peaks) >= prominence]
+
+
 def interpolate_peak(spec: Spectrum, k: int) -> tuple[float, float]:
     """(frequency [Hz], magnitude) of the maximum at bin ``k`` by Gaussian interpolation."""
     if k <= 0 or k >= len(spec.magnitude) - 1:
@@ -84,8 +136,8 @@ def spectrum_peaks(spec: Spectrum, *, f_min: float, f_max: float,
         return []
     floor = float(np.median(spec.magnitude[band]))
     level_db = 20.0 * np.log10(np.maximum(spec.magnitude, 1e-300) / floor)
-    idx, _ = find_peaks(np.where(band, level_db, -np.inf), height=threshold_db,
-                        prominence=PROMINENCE_DB, distance=2 * PAD)
+    idx = find_peaks(np.where(band, level_db, -np.inf), height=threshold_db,
+                     prominence=PROMINENCE_DB, distance=2 * PAD)
     peaks = []
     for k in idx:
         f, mag = interpolate_peak(spec, int(k))

@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 from chisel.damping.filters import analytic_signal, butter_band_pass, zero_phase_band_pass
 from chisel.damping.rayleighfit import rayleigh_test
+from chisel.damping.spectrum import PAD, PROMINENCE_DB, THRESHOLD_DB, find_peaks, spectrum
 from scipy.signal import butter, hilbert, sosfiltfilt
+from scipy.signal import find_peaks as scipy_find_peaks
 from scipy.stats import chi2
 from tolerances import BAND_PASS_VS_SCIPY_REL
 
@@ -59,3 +61,26 @@ def test_zero_phase_band_pass_needs_more_than_its_extension():
 def test_analytic_signal_is_hilbert(n):
     x = _decay(n)
     np.testing.assert_allclose(analytic_signal(x), hilbert(x), rtol=0, atol=1e-15)
+
+
+def _peak_inputs() -> list[np.ndarray]:
+    """A decay's spectrum in dB with -inf outside its band (as spectrum_peaks searches it), and
+    random sequences with flat tops, -inf runs and NaN."""
+    spec = spectrum(_decay(5000), FS)
+    level = 20 * np.log10(spec.magnitude / np.median(spec.magnitude))
+    inputs = [np.where((spec.frequency_hz > 500) & (spec.frequency_hz < 120e3), level, -np.inf)]
+    rng = np.random.default_rng(0)
+    for n in (50, 200, 1000):
+        steps = rng.integers(0, 6, n).astype(float)
+        inputs += [steps, np.where(rng.random(n) < 0.3, -np.inf, steps),
+                   np.where(rng.random(n) < 0.05, np.nan, steps), rng.standard_normal(n)]
+    return inputs
+
+
+@pytest.mark.parametrize("x", _peak_inputs())
+@pytest.mark.parametrize(("height", "prominence", "distance"),
+                         [(THRESHOLD_DB, PROMINENCE_DB, 2 * PAD), (1.0, 0.5, 1), (0.0, 2.0, 3.5)])
+def test_find_peaks_is_scipys(x, height, prominence, distance):
+    expected, _ = scipy_find_peaks(x, height=height, prominence=prominence, distance=distance)
+    np.testing.assert_array_equal(find_peaks(x, height=height, prominence=prominence,
+                                             distance=distance), expected)
