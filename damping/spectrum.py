@@ -31,6 +31,7 @@ PAD = 4  #: zero-padding factor
 MIN_SEGMENT = 256  #: shortest spectrum of the multi-resolution detection [samples]
 THRESHOLD_DB = 15.0  #: peak height over the median floor for a candidate [dB]
 PROMINENCE_DB = 6.0  #: peak height over the higher of its two bounding valleys [dB]
+WINDOW_CELLS = 2**20  #: most samples the prominence test of :func:`find_peaks` holds at once
 
 
 @dataclass(frozen=True)
@@ -78,27 +79,41 @@ def _local_maxima(x: NDArray[np.float64]) -> NDArray[np.intp]:
 
 def _apart(peaks: NDArray[np.intp], heights: NDArray[np.float64],
            distance: float) -> NDArray[np.bool_]:
-    """Which ``peaks`` stay when, highest first, each drops the others nearer than
+    """Which ``peaks`` (ascending) stay when, highest first, each drops the others nearer than
     ``distance`` samples (rounded up)."""
+    d = math.ceil(distance)
+    lo = np.searchsorted(peaks, peaks - d, side="right")
+    hi = np.searchsorted(peaks, peaks + d, side="left")
     keep = np.ones(len(peaks), bool)
     for j in np.argsort(heights)[::-1]:
         if keep[j]:
-            near = np.abs(peaks - peaks[j]) < math.ceil(distance)
-            near[j] = False
-            keep[near] = False
+            keep[lo[j]:j] = False
+            keep[j + 1:hi[j]] = False
     return keep
 
 
-def _prominences(x: NDArray[np.float64], peaks: NDArray[np.intp]) -> NDArray[np.float64]:
-    """x[p] − the higher of the lowest values between p and the nearest higher sample (or the
-    end of ``x``) on either side."""
-    out = np.empty(len(peaks))
-    for i, p in enumerate(peaks):
-        higher = ~(x <= x[p])
-        left, right = np.flatnonzero(higher[:p]), np.flatnonzero(higher[p + 1:])
-        lo = left[-1] + 1 if left.size else 0
-        hi = p + 1 + right[0] if right.size else len(x)
-        out[i] = x[p] - max(x[lo:p + 1].min(), x[p:hi].min())
+def _falls(x: NDArray[np.float64], peaks: NDArray[np.intp], prominence: float,
+           side: int) -> NDArray[np.bool_]:
+    """Whether ``x``, from each peak towards ``side`` (−1 or +1), falls ``prominence`` below the
+    peak before it rises above it (or ends).
+
+    All peaks at once, in windows that double (at most ``WINDOW_CELLS`` values in all) until
+    each peak's question is settled.
+    """
+    out = np.zeros(len(peaks), bool)
+    todo, start, width = np.arange(len(peaks)), 0, 16
+    while todo.size:
+        k = peaks[todo, None] + side * np.arange(start, start + width)
+        inside = (k >= 0) & (k < len(x))
+        v = x[np.where(inside, k, 0)]
+        top = x[peaks[todo], None]
+        fall = inside & (top - v >= prominence)
+        settled = fall | ~inside | ~(v <= top)  # ~(v <= top): above the peak, or NaN
+        rows, first = np.arange(len(todo)), settled.argmax(axis=1)
+        done = settled[rows, first]
+        out[todo[done]] = fall[rows, first][done]
+        todo = todo[~done]
+        start, width = start + width, max(16, min(2 * width, WINDOW_CELLS // max(todo.size, 1)))
     return out
 
 
@@ -107,14 +122,16 @@ def find_peaks(x: NDArray[np.float64], *, height: float, prominence: float,
     """Indices of the peaks of ``x``, as ``scipy.signal.find_peaks`` with these three conditions.
 
     The local maxima (:func:`_local_maxima`) at least ``height``; of those closer than
-    ``distance`` samples, the highest (:func:`_apart`); of those, the ones whose prominence
-    (:func:`_prominences`) is at least ``prominence``.
+    ``distance`` samples, the highest (:func:`_apart`); of those, the ones whose prominence is
+    at least ``prominence``: on each side, x falls that far below the peak before it rises above
+    it or ends (:func:`_falls`). (The prominence is the peak's height over the higher of the two
+    lowest points so reached.)
     """
     x = np.asarray(x, float)
     peaks = _local_maxima(x)
     peaks = peaks[x[peaks] >= height]
     peaks = peaks[_apart(peaks, x[peaks], distance)]
-    return peaks[_prominences(x, peaks) >= prominence]
+    return peaks[_falls(x, peaks, prominence, -1) & _falls(x, peaks, prominence, 1)]
 
 
 def interpolate_peak(spec: Spectrum, k: int) -> tuple[float, float]:

@@ -64,8 +64,9 @@ def test_analytic_signal_is_hilbert(n):
 
 
 def _peak_inputs() -> list[np.ndarray]:
-    """A decay's spectrum in dB with -inf outside its band (as spectrum_peaks searches it), and
-    random sequences with flat tops, -inf runs and NaN."""
+    """A decay's spectrum in dB with -inf outside its band (as spectrum_peaks searches it),
+    random sequences with flat tops, -inf runs and NaN, and a random walk (peaks whose bases
+    lie far away)."""
     spec = spectrum(_decay(5000), FS)
     level = 20 * np.log10(spec.magnitude / np.median(spec.magnitude))
     inputs = [np.where((spec.frequency_hz > 500) & (spec.frequency_hz < 120e3), level, -np.inf)]
@@ -74,7 +75,7 @@ def _peak_inputs() -> list[np.ndarray]:
         steps = rng.integers(0, 6, n).astype(float)
         inputs += [steps, np.where(rng.random(n) < 0.3, -np.inf, steps),
                    np.where(rng.random(n) < 0.05, np.nan, steps), rng.standard_normal(n)]
-    return inputs
+    return [*inputs, np.cumsum(rng.standard_normal(20000))]
 
 
 @pytest.mark.parametrize("x", _peak_inputs())
