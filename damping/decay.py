@@ -106,6 +106,12 @@ def log_decrement(y: NDArray[np.float64], sample_rate: float, f_hz: float, *, no
                   others: list[float], xi_guess: float = 0.01) -> DecayEstimate:
     """ξ from a straight-line fit of ln a_j over all usable extrema of the band-passed mode."""
     x, w = band_pass(y, sample_rate, f_hz, others, xi_guess)
+    return _log_decrement(x, w, sample_rate, f_hz, noise)
+
+
+def _log_decrement(x: NDArray[np.float64], w: float, sample_rate: float, f_hz: float,
+                   noise: float) -> DecayEstimate:
+    """:func:`log_decrement` of the band-passed ``x`` (half-band ``w``)."""
     pos, amp = extrema(x)
     skip = _skip(sample_rate, f_hz, w)
     noise_bp = _band_noise(x, noise, sample_rate, f_hz, w)
@@ -138,6 +144,12 @@ def hilbert_envelope(y: NDArray[np.float64], sample_rate: float, f_hz: float, *,
                      others: list[float], xi_guess: float = 0.01) -> DecayEstimate:
     """ξ from a weighted straight-line fit of the log Hilbert envelope of the band-passed mode."""
     x, w = band_pass(y, sample_rate, f_hz, others, xi_guess)
+    return _hilbert_envelope(x, w, sample_rate, f_hz, noise)
+
+
+def _hilbert_envelope(x: NDArray[np.float64], w: float, sample_rate: float, f_hz: float,
+                      noise: float) -> DecayEstimate:
+    """:func:`hilbert_envelope` of the band-passed ``x`` (half-band ``w``)."""
     z = analytic_signal(x)
     env = np.abs(z)
     skip = int(_skip(sample_rate, f_hz, w))
@@ -155,3 +167,21 @@ def hilbert_envelope(y: NDArray[np.float64], sample_rate: float, f_hz: float, *,
     sigma_std = math.sqrt(cov[0, 0]) * noise_bp * _noise_factor(sample_rate, f_hz, w)
     return DecayEstimate(omega / (2 * math.pi), sigma / wn, sigma_std * omega**2 / wn**3,
                          len(t))
+
+
+def decay_estimates(y: NDArray[np.float64], sample_rate: float, f_hz: float, *, noise: float,
+                    others: list[float], xi_guess: float = 0.01) -> dict[str, DecayEstimate | None]:
+    """``{"hilbert": ..., "logdec": ...}``: both estimators on one band-pass of ``y`` (None: that
+    estimator failed)."""
+    estimators = {"hilbert": _hilbert_envelope, "logdec": _log_decrement}
+    try:
+        x, w = band_pass(y, sample_rate, f_hz, others, xi_guess)
+    except ValueError:
+        return dict.fromkeys(estimators)
+    out: dict[str, DecayEstimate | None] = {}
+    for name, estimate in estimators.items():
+        try:
+            out[name] = estimate(x, w, sample_rate, f_hz, noise)
+        except ValueError:
+            out[name] = None
+    return out

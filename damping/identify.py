@@ -32,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from chisel.damping.blas import one_blas_thread
-from chisel.damping.decay import DecayEstimate, hilbert_envelope, log_decrement
+from chisel.damping.decay import DecayEstimate, decay_estimates
 from chisel.damping.rayleighfit import RayleighFit, fit_rayleigh
 from chisel.damping.records import Record
 from chisel.damping.spectrum import Peak, spectrum, spectrum_peaks
@@ -295,13 +295,11 @@ def single_mode_estimates(record: Record, fit: TimeFit, n: int, noise: float,
     out: dict[str, list[ModeEstimate | None]] = {"hilbert": [], "logdec": []}
     for m in fit.modes[:n]:
         others = [o.damped_hz for o in fit.modes if o is not m]
-        for name, func in (("hilbert", hilbert_envelope), ("logdec", log_decrement)):
-            try:
-                est = func(y, record.sample_rate, m.damped_hz, noise=noise, others=others,
-                           xi_guess=m.xi)
-                out[name].append(_from_decay(est, name) if math.isfinite(est.xi) else None)
-            except ValueError:
-                out[name].append(None)
+        found = decay_estimates(y, record.sample_rate, m.damped_hz, noise=noise, others=others,
+                                xi_guess=m.xi)
+        for name, est in found.items():
+            out[name].append(_from_decay(est, name)
+                             if est is not None and math.isfinite(est.xi) else None)
     return {k: tuple(v) for k, v in out.items()}
 
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 from chisel.damping import RayleighCoefficients, rayleigh_coefficients, timefit
-from chisel.damping.decay import hilbert_envelope, log_decrement, ratio_decrement
+from chisel.damping.decay import decay_estimates, hilbert_envelope, log_decrement, ratio_decrement
 from chisel.damping.identify import IdentifyOptions, ModeEstimate, fit_rayleigh, identify, summarize
 from chisel.damping.rayleighfit import CONSISTENT_P, xi_sigma
 from chisel.damping.records import RawRecord, Record, prepare
@@ -75,6 +75,17 @@ def test_band_pass_estimators_on_one_mode(xi):
     for est in (log_decrement, hilbert_envelope):
         got = est(y, FS, fd, noise=0.0, others=[], xi_guess=xi)
         assert got.xi == pytest.approx(xi, rel=BANDPASS_XI_REL), est.__name__
+
+
+def test_decay_estimates_are_both_estimators_on_one_band_pass():
+    t = np.arange(5000) / FS
+    y = modal_signal((SyntheticMode(frequency_hz=5690.0, xi=0.02, amplitude=1.0),
+                      SyntheticMode(frequency_hz=15900.0, xi=0.03, amplitude=0.5)), t)
+    args = dict(noise=1e-6, others=[15900.0], xi_guess=0.02)
+    both = decay_estimates(y, FS, 5690.0, **args)
+    assert both == {"hilbert": hilbert_envelope(y, FS, 5690.0, **args),
+                    "logdec": log_decrement(y, FS, 5690.0, **args)}
+    assert decay_estimates(y[:20], FS, 5690.0, **args) == {"hilbert": None, "logdec": None}
 
 
 @pytest.mark.slow
