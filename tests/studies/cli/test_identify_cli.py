@@ -1,8 +1,11 @@
-"""``chisel identify`` and ``chisel synth`` in-process: JSON schema, failures, files written."""
+"""``chisel identify`` and ``chisel synth`` in-process: JSON schema, failures, files written;
+once in a subprocess: what ``identify`` imports."""
 
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -18,6 +21,17 @@ def records(tmp_path_factory):
         assert main(["synth", str(p), "--seed", str(seed), "--duration-ms", "5",
                      "--quiet"]) == 0
     return paths
+
+
+def test_identify_imports_neither_scipy_signal_nor_scipy_stats(records):
+    # their imports were ~0.8 s of identify's 1 s start-up budget (docs/identification.md)
+    code = ("import sys; from chisel.studies.cli import main; "
+            f"main(['identify', {str(records[0])!r}, '--quiet']); "
+            "print([m for m in sys.modules if m.startswith(('scipy.signal', 'scipy.stats'))])")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=120, check=False)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines()[-1] == "[]"
 
 
 def test_single_file_json_schema(records, capsys, tmp_path):
