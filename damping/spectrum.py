@@ -31,7 +31,7 @@ PAD = 4  #: zero-padding factor
 MIN_SEGMENT = 256  #: shortest spectrum of the multi-resolution detection [samples]
 THRESHOLD_DB = 15.0  #: peak height over the median floor for a candidate [dB]
 PROMINENCE_DB = 6.0  #: peak height over the higher of its two bounding valleys [dB]
-WINDOW_CELLS = 2**20  #: most samples the prominence test of :func:`find_peaks` holds at once
+WINDOW_CELLS = 2**20  #: samples the prominence test's windows grow to hold, all peaks together
 
 
 @dataclass(frozen=True)
@@ -97,7 +97,7 @@ def _falls(x: NDArray[np.float64], peaks: NDArray[np.intp], prominence: float,
     """Whether ``x``, from each peak towards ``side`` (−1 or +1), falls ``prominence`` below the
     peak before it rises above it (or ends).
 
-    All peaks at once, in windows that double (at most ``WINDOW_CELLS`` values in all) until
+    All peaks at once, in windows that double (up to ``WINDOW_CELLS`` samples in all) until
     each peak's question is settled.
     """
     out = np.zeros(len(peaks), bool)
