@@ -1,8 +1,8 @@
 r"""Single-mode decay estimators on a band-passed mode: logarithmic decrement and Hilbert envelope.
 
-Band-pass: a zero-phase 4th-order Butterworth (``sosfiltfilt``) from f/(1+w) to f(1+w), w the
-smaller of ``BAND_MAX`` and half the log-distance to the nearest other mode, but at least
-4ξ̂ + 2/(fT) so the filter does not narrow the mode. Its start-up transient is skipped:
+Band-pass: a zero-phase 4th-order Butterworth (:mod:`chisel.damping.filters`) from f/(1+w) to
+f(1+w), w the smaller of ``BAND_MAX`` and half the log-distance to the nearest other mode, but
+at least 4ξ̂ + 2/(fT) so the filter does not narrow the mode. Its start-up transient is skipped:
 samples before ``SKIP_TIME_CONSTANTS`` of the filter's ring-down time 1/(2πfw) are not used,
 and samples below ``NOISE_SIGMAS`` × the band-passed noise are not used either.
 
@@ -23,9 +23,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from chisel.damping.filters import analytic_signal, zero_phase_band_pass
 from chisel.damping.rayleigh import xi_from_log_decrement
 from numpy.typing import NDArray
-from scipy.signal import butter, hilbert, sosfiltfilt
 
 BAND_MAX = 0.35  #: largest relative half-band of the band-pass
 SKIP_TIME_CONSTANTS = 4.0  #: filter ring-down time constants 1/(2πfw) skipped at the start
@@ -53,8 +53,7 @@ def band_pass(y: NDArray[np.float64], sample_rate: float, f_hz: float, others: l
         w = min(w, 0.5 * abs(math.log(g / f_hz)))
     w = max(w, 4.0 * xi_guess + 2.0 * sample_rate / (f_hz * len(y)), 0.02)
     hi = min(f_hz * (1.0 + w), 0.49 * sample_rate)
-    sos = butter(4, [f_hz / (1.0 + w), hi], btype="bandpass", fs=sample_rate, output="sos")
-    return sosfiltfilt(sos, y), w
+    return zero_phase_band_pass(y, sample_rate, f_hz / (1.0 + w), hi), w
 
 
 def _usable(x_env: NDArray[np.float64], noise: float, skip: int) -> slice:
@@ -107,6 +106,12 @@ def log_decrement(y: NDArray[np.float64], sample_rate: float, f_hz: float, *, no
                   others: list[float], xi_guess: float = 0.01) -> DecayEstimate:
     """ξ from a straight-line fit of ln a_j over all usable extrema of the band-passed mode."""
     x, w = band_pass(y, sample_rate, f_hz, others, xi_guess)
+    return _log_decrement(x, w, sample_rate, f_hz, noise)
+
+
+def _log_decrement(x: NDArray[np.float64], w: float, sample_rate: float, f_hz: float,
+                   noise: float) -> DecayEstimate:
+    """:func:`log_decrement` of the band-passed ``x`` (half-band ``w``)."""
     pos, amp = extrema(x)
     skip = _skip(sample_rate, f_hz, w)
     noise_bp = _band_noise(x, noise, sample_rate, f_hz, w)
@@ -139,7 +144,13 @@ def hilbert_envelope(y: NDArray[np.float64], sample_rate: float, f_hz: float, *,
                      others: list[float], xi_guess: float = 0.01) -> DecayEstimate:
     """ξ from a weighted straight-line fit of the log Hilbert envelope of the band-passed mode."""
     x, w = band_pass(y, sample_rate, f_hz, others, xi_guess)
-    z = hilbert(x)
+    return _hilbert_envelope(x, w, sample_rate, f_hz, noise)
+
+
+def _hilbert_envelope(x: NDArray[np.float64], w: float, sample_rate: float, f_hz: float,
+                      noise: float) -> DecayEstimate:
+    """:func:`hilbert_envelope` of the band-passed ``x`` (half-band ``w``)."""
+    z = analytic_signal(x)
     env = np.abs(z)
     skip = int(_skip(sample_rate, f_hz, w))
     noise_bp = _band_noise(x, noise, sample_rate, f_hz, w)
@@ -156,3 +167,21 @@ def hilbert_envelope(y: NDArray[np.float64], sample_rate: float, f_hz: float, *,
     sigma_std = math.sqrt(cov[0, 0]) * noise_bp * _noise_factor(sample_rate, f_hz, w)
     return DecayEstimate(omega / (2 * math.pi), sigma / wn, sigma_std * omega**2 / wn**3,
                          len(t))
+
+
+def decay_estimates(y: NDArray[np.float64], sample_rate: float, f_hz: float, *, noise: float,
+                    others: list[float], xi_guess: float = 0.01) -> dict[str, DecayEstimate | None]:
+    """``{"hilbert": ..., "logdec": ...}``: both estimators on one band-pass of ``y`` (None: that
+    estimator failed)."""
+    estimators = {"hilbert": _hilbert_envelope, "logdec": _log_decrement}
+    try:
+        x, w = band_pass(y, sample_rate, f_hz, others, xi_guess)
+    except ValueError:
+        return dict.fromkeys(estimators)
+    out: dict[str, DecayEstimate | None] = {}
+    for name, estimate in estimators.items():
+        try:
+            out[name] = estimate(x, w, sample_rate, f_hz, noise)
+        except ValueError:
+            out[name] = None
+    return out

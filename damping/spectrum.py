@@ -16,6 +16,7 @@ Method, stated once:
   stands above the noise of a shorter spectrum. A peak counts if it exceeds the spectrum's
   median (a robust noise floor) by ``threshold_db`` and stands ``PROMINENCE_DB`` over the higher
   of the valleys either side (so noise ripple on a strong mode's skirt is not a peak).
+  Peaks closer than ``2 PAD`` bins are one, the higher (:func:`find_peaks`).
 """
 
 from __future__ import annotations
@@ -25,12 +26,12 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.signal import find_peaks
 
 PAD = 4  #: zero-padding factor
 MIN_SEGMENT = 256  #: shortest spectrum of the multi-resolution detection [samples]
 THRESHOLD_DB = 15.0  #: peak height over the median floor for a candidate [dB]
 PROMINENCE_DB = 6.0  #: peak height over the higher of its two bounding valleys [dB]
+WINDOW_CELLS = 2**20  #: samples the prominence test's windows grow to hold, all peaks together
 
 
 @dataclass(frozen=True)
@@ -65,6 +66,74 @@ def spectrum(signal: NDArray[np.float64], sample_rate: float, *, pad: int = PAD)
     return Spectrum(np.fft.rfftfreq(pad * n, 1.0 / sample_rate), mag, sample_rate / n)
 
 
+def _local_maxima(x: NDArray[np.float64]) -> NDArray[np.intp]:
+    """Samples higher than both neighbours; a flat top counts once, at its middle (rounded
+    down). Not at either end of ``x``."""
+    change = np.flatnonzero(x[1:] != x[:-1]) + 1
+    first = np.concatenate([[0], change])
+    last = np.concatenate([change, [len(x)]]) - 1
+    v = x[first]
+    top = (v[1:-1] > v[:-2]) & (v[1:-1] > v[2:])
+    return (first[1:-1][top] + last[1:-1][top]) // 2
+
+
+def _apart(peaks: NDArray[np.intp], heights: NDArray[np.float64],
+           distance: float) -> NDArray[np.bool_]:
+    """Which ``peaks`` (ascending) stay when, highest first, each drops the others nearer than
+    ``distance`` samples (rounded up)."""
+    d = math.ceil(distance)
+    lo = np.searchsorted(peaks, peaks - d, side="right")
+    hi = np.searchsorted(peaks, peaks + d, side="left")
+    keep = np.ones(len(peaks), bool)
+    for j in np.argsort(heights)[::-1]:
+        if keep[j]:
+            keep[lo[j]:j] = False
+            keep[j + 1:hi[j]] = False
+    return keep
+
+
+def _falls(x: NDArray[np.float64], peaks: NDArray[np.intp], prominence: float,
+           side: int) -> NDArray[np.bool_]:
+    """Whether ``x``, from each peak towards ``side`` (−1 or +1), falls ``prominence`` below the
+    peak before it rises above it (or ends).
+
+    All peaks at once, in windows that double (up to ``WINDOW_CELLS`` samples in all) until
+    each peak's question is settled.
+    """
+    out = np.zeros(len(peaks), bool)
+    todo, start, width = np.arange(len(peaks)), 0, 16
+    while todo.size:
+        k = peaks[todo, None] + side * np.arange(start, start + width)
+        inside = (k >= 0) & (k < len(x))
+        v = x[np.where(inside, k, 0)]
+        top = x[peaks[todo], None]
+        fall = inside & (top - v >= prominence)
+        settled = fall | ~inside | ~(v <= top)  # ~(v <= top): above the peak, or NaN
+        rows, first = np.arange(len(todo)), settled.argmax(axis=1)
+        done = settled[rows, first]
+        out[todo[done]] = fall[rows, first][done]
+        todo = todo[~done]
+        start, width = start + width, max(16, min(2 * width, WINDOW_CELLS // max(todo.size, 1)))
+    return out
+
+
+def find_peaks(x: NDArray[np.float64], *, height: float, prominence: float,
+               distance: float) -> NDArray[np.intp]:
+    """Indices of the peaks of ``x``, as ``scipy.signal.find_peaks`` with these three conditions.
+
+    The local maxima (:func:`_local_maxima`) at least ``height``; of those closer than
+    ``distance`` samples, the highest (:func:`_apart`); of those, the ones whose prominence is
+    at least ``prominence``: on each side, x falls that far below the peak before it rises above
+    it or ends (:func:`_falls`). (The prominence is the peak's height over the higher of the two
+    lowest points so reached.)
+    """
+    x = np.asarray(x, float)
+    peaks = _local_maxima(x)
+    peaks = peaks[x[peaks] >= height]
+    peaks = peaks[_apart(peaks, x[peaks], distance)]
+    return peaks[_falls(x, peaks, prominence, -1) & _falls(x, peaks, prominence, 1)]
+
+
 def interpolate_peak(spec: Spectrum, k: int) -> tuple[float, float]:
     """(frequency [Hz], magnitude) of the maximum at bin ``k`` by Gaussian interpolation."""
     if k <= 0 or k >= len(spec.magnitude) - 1:
@@ -84,8 +153,8 @@ def spectrum_peaks(spec: Spectrum, *, f_min: float, f_max: float,
         return []
     floor = float(np.median(spec.magnitude[band]))
     level_db = 20.0 * np.log10(np.maximum(spec.magnitude, 1e-300) / floor)
-    idx, _ = find_peaks(np.where(band, level_db, -np.inf), height=threshold_db,
-                        prominence=PROMINENCE_DB, distance=2 * PAD)
+    idx = find_peaks(np.where(band, level_db, -np.inf), height=threshold_db,
+                     prominence=PROMINENCE_DB, distance=2 * PAD)
     peaks = []
     for k in idx:
         f, mag = interpolate_peak(spec, int(k))
