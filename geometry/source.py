@@ -109,6 +109,8 @@ class SolidSource:
     params: ChiselParams  #: the material always; the dimensions of a parametric solid
     kind: str = DEFAULT_KIND  #: the parametric solid, or ``step``
     cad: CadSolid | None = None  #: the STEP solid (None: parametric)
+    #: cache directory of its sliced profile (None: :func:`chisel.geometry.cache.cache_root`)
+    cache_dir: str | None = None
 
     @property
     def is_step(self) -> bool:
@@ -200,12 +202,12 @@ class SolidSource:
     @cached_property
     def sliced(self) -> SlicedProfile:
         """A(z) sliced on the solid's B-rep and the sections found on it (on first use),
-        through the slice cache (:class:`chisel.geometry.cache.SliceCache`, ``$CHISEL_CACHE``):
+        through the slice cache (:class:`chisel.geometry.cache.SliceCache` in ``cache_dir``):
         a solid sliced before is not built again."""
         from chisel.geometry.cache import SliceCache, slice_key
         from chisel.geometry.slicing import sliced_profile
 
-        cache, key = SliceCache(), slice_key(self.params, kind=self.mesh_kind)
+        cache, key = SliceCache(self.cache_dir), slice_key(self.params, kind=self.mesh_kind)
         sliced = cache.load(key)
         if sliced is None:
             sliced = sliced_profile(self.shape, self.length_mm)

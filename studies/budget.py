@@ -74,18 +74,17 @@ def _cylinder_3d(source: SolidSource, n: int, estimates: NDArray[np.float64], *,
                  certify: CertifyOptions | None, h_mm: float | None,
                  cache_dir: str | Path | None
                  ) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
-    """(3D axial frequencies [Hz], their error bounds or None) of a budget solid."""
-    from chisel.studies.convergence.certified import certify_axial, single_level
+    """(3D axial frequencies [Hz], their error bounds or None) of a budget solid: certified
+    with ``certify``, or one level of ``h_mm`` if it is None."""
+    from chisel.studies.convergence.certified import solve_axial
 
     log.info("error budget: 3D %s", source.label)
-    if certify is None:
-        found = single_level(source, h_mm=h_mm, options=CertifyOptions(n_axial=n),
-                             estimates_hz=estimates,
-                             cache_dir=cache_dir)
-        return found.axial.axial_frequencies_hz, None
-    run = certify_axial(source, options=replace(certify, n_axial=n), cache_dir=cache_dir,
-                        estimates_hz=estimates)
-    return run.frequencies.frequencies_hz, run.frequencies.errors_hz
+    finest, certified = solve_axial(source, options=replace(certify or CertifyOptions(),
+                                                            n_axial=n),
+                                    h_mm=h_mm if certify is None else None,
+                                    estimates_hz=estimates, cache_dir=cache_dir)
+    return (finest.axial.axial_frequencies_hz,
+            None if certified is None else certified.errors_hz)
 
 
 def error_budget(source: SolidSource, f3d_hz: NDArray[np.float64], *,

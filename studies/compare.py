@@ -162,14 +162,10 @@ def _informed(source: SolidSource, options: CompareOptions) -> InformedDesign | 
 def solve_3d(source: SolidSource, options: CompareOptions, estimates_hz: NDArray[np.float64]
              ) -> tuple[FinestLevel, CertifiedFrequencies | None]:
     """The 3D solution of ``options``: (finest level, its certified values or None)."""
-    from chisel.studies.convergence.certified import certify_axial, single_level
+    from chisel.studies.convergence.certified import solve_axial
 
-    if options.h_mm is not None:
-        return single_level(source, h_mm=options.h_mm, options=options.certify,
-                            estimates_hz=estimates_hz, cache_dir=options.mesh_cache), None
-    run = certify_axial(source, options=options.certify, cache_dir=options.mesh_cache,
-                        estimates_hz=estimates_hz)
-    return run.finest, run.frequencies
+    return solve_axial(source, options=options.certify, h_mm=options.h_mm,
+                       estimates_hz=estimates_hz, cache_dir=options.mesh_cache)
 
 
 def finest_again(source: SolidSource, options: CompareOptions,

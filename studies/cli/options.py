@@ -13,7 +13,7 @@ import argparse
 import inspect
 import re
 from collections.abc import Callable
-from dataclasses import MISSING, fields
+from dataclasses import MISSING, fields, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
 
@@ -95,11 +95,14 @@ def source_from(args: argparse.Namespace, params: ChiselParams) -> SolidSource:
     if args.cad is None:
         if any(v is not None for v in frame.values()):
             raise ValueError("--cad-units, --axis and --clamp-end need --cad FILE.step")
-        return parametric_source(params, kind or DEFAULT_KIND)
-    if kind is not None:
+        source = parametric_source(params, kind or DEFAULT_KIND)
+    elif kind is not None:
         raise ValueError("--kind names a parametric solid: it cannot be combined with --cad")
-    return step_source(args.cad, params, units=frame["units"], axis=frame["axis"] or "principal",
-                       clamp_end=frame["clamp_end"] or "min")
+    else:
+        source = step_source(args.cad, params, units=frame["units"],
+                             axis=frame["axis"] or "principal",
+                             clamp_end=frame["clamp_end"] or "min")
+    return replace(source, cache_dir=mesh_cache(args))
 
 
 def add_memory_option(parser: argparse.ArgumentParser) -> None:
@@ -174,8 +177,10 @@ def add_mesh_cache_option(parser: argparse.ArgumentParser) -> None:
 
 
 def mesh_cache(args: argparse.Namespace) -> str | None:
-    """The ``--mesh-cache`` given, as the options dataclasses take it (None: the default)."""
-    return None if args.mesh_cache is None else str(args.mesh_cache)
+    """The ``--mesh-cache`` given, as the options dataclasses take it (None: the default, also
+    for a command without the option)."""
+    given = getattr(args, "mesh_cache", None)
+    return None if given is None else str(given)
 
 
 def add_solid_command_options(parser: argparse.ArgumentParser, *, certify: bool = False,

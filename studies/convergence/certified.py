@@ -287,3 +287,16 @@ def single_level(source: SolidSource, *, h_mm: float,
     solved as a level of ``options``' sequence (its grading, ``n_axial``, ``modes_below_hz``)."""
     return _level(source, Material.from_params(source.params), h_mm, options, estimates_hz,
                   cache_dir)[1]
+
+
+def solve_axial(source: SolidSource, *, options: CertifyOptions, h_mm: float | None = None,
+                estimates_hz: NDArray[np.float64] | None = None,
+                cache_dir: str | Path | None = None
+                ) -> tuple[FinestLevel, CertifiedFrequencies | None]:
+    """The certified sequence of ``options`` (its finest level, its values and bars) or, with
+    ``h_mm`` [mm], one level of it with no error bar (None)."""
+    if h_mm is not None:
+        return single_level(source, h_mm=h_mm, options=options, estimates_hz=estimates_hz,
+                            cache_dir=cache_dir), None
+    run = certify_axial(source, options=options, cache_dir=cache_dir, estimates_hz=estimates_hz)
+    return run.finest, run.frequencies

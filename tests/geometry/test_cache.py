@@ -100,3 +100,24 @@ def test_a_solid_is_sliced_once_and_a_corrupt_slice_entry_is_recomputed(chisel, 
     entry.write_bytes(entry.read_bytes()[:-30])
     assert parametric_source(chisel, "nominal").sliced is not None
     assert len(calls) == 3 and SliceCache().load(slice_key(chisel, kind="nominal")) is not None
+
+
+def test_the_slices_follow_the_mesh_cache_option(chisel, monkeypatch, tmp_path):
+    """``--mesh-cache DIR`` puts the sliced profile in DIR/slices, as it does the meshes;
+    $CHISEL_CACHE is not written."""
+    import chisel.geometry.slicing as slicing
+    from chisel.geometry.cache import SliceCache, slice_key
+    from chisel.studies.cli import _parse, build_parser
+    from chisel.studies.cli.options import source_from
+    from profiles import constant_sections
+
+    monkeypatch.setenv("CHISEL_CACHE", str(tmp_path / "env"))
+    monkeypatch.setattr(slicing, "sliced_profile", lambda shape, length_mm: constant_sections(
+        [(0.0, 0.1, 8e-3), (0.1, 0.2, 5e-3)], hexagon=False))
+    monkeypatch.setattr(type(parametric_source(chisel)), "shape", property(lambda s: None))
+    argv = ["modes", "--model", "1d", "--kind", "nominal", "--mesh-cache", str(tmp_path / "given")]
+    source = source_from(_parse(build_parser(argv), argv), chisel)
+    assert source.sliced is not None
+    key = slice_key(chisel, kind="nominal")
+    assert SliceCache(tmp_path / "given").path(key).is_file()
+    assert not SliceCache().path(key).exists()
