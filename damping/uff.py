@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from chisel.damping.units import STRAIN_UNITS_HELP, strain_factor
 from numpy.typing import NDArray
 
 SI_UNITS = 1  #: dataset 164 units code of SI (meter, newton, second)
@@ -25,9 +26,12 @@ TIME_RESPONSE = 1  #: dataset 58 function type of a time record
 STRAIN, DISPLACEMENT, TIME, UNKNOWN, GENERAL = 3, 8, 17, 0, 1  #: UFF specific data types
 NORMAL_MODES = 2  #: dataset 55 analysis type
 TRANSLATION_3DOF = 2  #: dataset 55 data characteristic
-#: ordinate unit labels read as strain, and the factor to strain [-]
-STRAIN_LABELS = {"": 1.0, "m/m": 1.0, "strain": 1.0, "-": 1.0, "um/m": 1e-6, "µm/m": 1e-6,
-                 "microstrain": 1e-6, "ustrain": 1e-6}
+
+
+def _strain_factor(label: str) -> float | None:
+    """Factor to strain [-] of an ordinate's unit label: a strain unit of :mod:`.units`, or 1
+    for none written (the data type says strain); None: not a strain unit."""
+    return 1.0 if not label else strain_factor(label)
 
 
 def _units() -> dict:
@@ -123,14 +127,14 @@ def read_record_58(path: str | Path, *, channel: str | None = None) -> UffRecord
         raise ValueError(f"{path}: dataset 58 is function type {s['func_type']} over abscissa "
                          f"type {s['abscissa_spec_data_type']}; a time response (1, 17) is needed")
     label = str(s.get("ordinate_axis_units_lab", "")).strip()
-    if s["ordinate_spec_data_type"] not in (STRAIN, GENERAL, UNKNOWN) or \
-            label.lower() not in STRAIN_LABELS:
+    factor = _strain_factor(label)
+    if s["ordinate_spec_data_type"] not in (STRAIN, GENERAL, UNKNOWN) or factor is None:
         raise ValueError(f"{path}: the ordinate is data type {s['ordinate_spec_data_type']} in "
-                         f"{label!r}; a strain ({STRAIN}) in one of {sorted(STRAIN_LABELS)}")
+                         f"{label!r}; a strain ({STRAIN}) in one of {STRAIN_UNITS_HELP}")
     if not s.get("abscissa_spacing", 1):
         raise ValueError(f"{path}: uneven abscissa; resample the record to a uniform time step")
     return UffRecord(name=_channel(s),
-                     samples=np.real(np.asarray(s["data"], float)) * STRAIN_LABELS[label.lower()],
+                     samples=np.real(np.asarray(s["data"], float)) * factor,
                      sample_rate=1.0 / float(s["abscissa_inc"]),
                      start_time=float(s["abscissa_min"]), units=label)
 

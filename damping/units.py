@@ -14,10 +14,11 @@ from __future__ import annotations
 MICRO = "\u00b5"  #: the micro sign µ, the canonical spelling
 TIME_UNITS = {"s": 1.0, "sec": 1.0, "ms": 1e-3, "us": 1e-6, "µs": 1e-6}  #: to seconds
 STRAIN_UNITS = {"m/m": 1.0, "strain": 1.0, "-": 1.0, "mm/m": 1e-3, "um/m": 1e-6,
-                "µm/m": 1e-6, "ue": 1e-6, "µε": 1e-6, "microstrain": 1e-6}  #: to strain [-]
+                "µm/m": 1e-6, "ue": 1e-6, "µε": 1e-6, "microstrain": 1e-6, "ustrain": 1e-6,
+                "µstrain": 1e-6}  #: to strain [-]
 #: strain units that also mean the unit when they are a column's whole name
 NAME_UNITS = frozenset(STRAIN_UNITS) - {"strain", "-"}
-STRAIN_UNITS_HELP = ("m/m (or strain, -), mm/m, um/m = µm/m, ue = µε = microstrain; "
+STRAIN_UNITS_HELP = ("m/m (or strain, -), mm/m, um/m = µm/m, ue = µε = microstrain = ustrain; "
                      "µ may be the micro sign U+00B5 or the Greek mu U+03BC")  #: for messages
 
 _SPELLINGS = str.maketrans({"\u03bc": MICRO, "\u03f5": "\u03b5", "\u025b": "\u03b5",
