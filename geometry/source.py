@@ -234,14 +234,17 @@ class SolidSource:
                                  limits=self.limits())
 
 
-def parametric_source(params: ChiselParams, kind: str = DEFAULT_KIND) -> SolidSource:
-    """The parametric solid ``kind`` of ``params`` (:func:`chisel.geometry.cad.chisel_solid`)."""
+def parametric_source(params: ChiselParams, kind: str = DEFAULT_KIND, *,
+                      cache_dir: str | Path | None = None) -> SolidSource:
+    """The parametric solid ``kind`` of ``params`` (:func:`chisel.geometry.cad.chisel_solid`),
+    its sliced profile cached in ``cache_dir`` (None: the default cache)."""
     if params.gauge_from_impact_mm:
         raise ValueError(
             f"gauge_from_impact_mm applies to a --cad FILE.step chisel only, got "
             f"{params.gauge_from_impact_mm:g} mm without --cad; the parametric chisel's gauge "
             "is gauge_ram_fraction (in [0, 1] along the ram)")
-    return SolidSource(params=params, kind=check_kind(kind))
+    return SolidSource(params=params, kind=check_kind(kind),
+                       cache_dir=None if cache_dir is None else str(cache_dir))
 
 
 def step_source(path: str | Path, params: ChiselParams, *, units: str | None = None,

@@ -268,8 +268,8 @@ def informed_frequencies(p: ChiselParams, kind: str, n: int, options: InformedOp
     from chisel.geometry.source import parametric_source
     from chisel.studies.informed import informed_hz
 
-    return informed_hz(parametric_source(p, kind), n_modes=n, options=options,
-                       cache_dir=cache_dir)
+    return informed_hz(parametric_source(p, kind, cache_dir=cache_dir), n_modes=n,
+                       options=options, cache_dir=cache_dir)
 
 
 def _calibrate_informed(params: ChiselParams, names: tuple[str, ...], targets: NDArray,

@@ -204,8 +204,9 @@ def compute_case(p: ChiselParams, kind: str, options: CaseOptions) -> dict[str, 
         from chisel.geometry.source import parametric_source
         from chisel.studies.informed import informed_hz
 
-        fi = informed_hz(parametric_source(p, kind), n_modes=options.n_axial,
-                         options=options.informed, cache_dir=options.cache_dir)
+        fi = informed_hz(parametric_source(p, kind, cache_dir=options.cache_dir),
+                         n_modes=options.n_axial, options=options.informed,
+                         cache_dir=options.cache_dir)
         out |= {"f_informed_hz": fi, "xi_informed": law.damping_ratios(2 * math.pi * fi)}
     if options.run_3d:
         three = solve_3d(p, kind, options, f1d)
