@@ -342,8 +342,8 @@ def _count_below(factors: ShiftedFactors, cutoff_hz: float) -> tuple[float, int]
 
 
 def count_modes_below(assembly: Assembly, cutoff_hz: float) -> tuple[float, int]:
-    """(cutoff [Hz], number of eigenvalues below it) by the inertia of K − (2π f_cut)² M, the
-    cutoff nudged up by 0.1 % (at most 3 times) while it sits on an eigenvalue.
+    """(cutoff [Hz], number of eigenvalues below it): :func:`_count_below` on a factorization
+    of its own (a solve after it: :func:`modes_below_cutoff`).
 
     Raises
     ------
