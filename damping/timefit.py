@@ -30,8 +30,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from chisel.damping.blas import one_blas_thread
+from chisel.damping.levenberg import levenberg_marquardt
 from numpy.typing import NDArray
-from scipy.optimize import least_squares
 
 HUM_HARMONICS = 3  #: hum harmonics carried as nuisance terms
 MAX_NFEV_PER_PARAMETER = 20  #: iteration budget (a mode at the noise makes LM wander)
@@ -274,10 +274,10 @@ def fit_segments(segs: list[Segment], poles: NDArray[np.complex128]) -> TimeFit:
     TimeFit
     """
     theta0 = np.column_stack([np.maximum(-poles.real, 1.0), poles.imag]).ravel()
-    sol = least_squares(_residuals, theta0, jac=_jacobian, args=(segs,), method="lm",
-                        x_scale=np.abs(theta0) + 1.0, xtol=1e-10, ftol=1e-12,
-                        max_nfev=MAX_NFEV_PER_PARAMETER * len(theta0))
-    theta = sol.x
+    theta = levenberg_marquardt(lambda x: _residuals(x, segs), theta0,
+                                lambda x: _jacobian(x, segs), diag=1.0 / (np.abs(theta0) + 1.0),
+                                xtol=1e-10, ftol=1e-12,
+                                max_nfev=MAX_NFEV_PER_PARAMETER * len(theta0)).x
     resid = _residuals(theta, segs)
     s2, cov = _covariance(theta, segs, resid, _jacobian(theta, segs))
     amp, amp_std, phase = _amplitudes(theta, segs, s2)

@@ -369,3 +369,7 @@ CALIBRATED_INFORMED_REL = 2e-4
 #: wrap is below filters.IMPULSE_TAIL), 2e-9 for a 600 Hz, ±2 % band on 100 samples (the
 #: recursion's round-off on poles 1e-4 from the unit circle).
 BAND_PASS_VS_SCIPY_REL = 1e-8
+
+#: our Levenberg–Marquardt vs scipy's MINPACK lmder on the same problem, relative to x: the
+#: iterates agree to round-off (1e-11 measured), the stopping tests then fire on the same step
+LM_VS_SCIPY_REL = 1e-9
