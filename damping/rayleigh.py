@@ -19,8 +19,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
-import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 
 
@@ -108,6 +106,9 @@ def state_space_eigenvalues(M, K, C) -> NDArray[np.complex128]:
     A = [[0, I], [−M⁻¹K, −M⁻¹C]]; returned with Im λ ≥ 0, sorted by |λ|. Dense: for the rod
     or a small mesh, as an independent check of :func:`damped_modes`.
     """
+    import scipy.linalg
+    import scipy.sparse as sp
+
     M, K, C = (np.asarray(X.toarray() if sp.issparse(X) else X, float) for X in (M, K, C))
     n = M.shape[0]
     MinvK = scipy.linalg.solve(M, K, assume_a="pos")
