@@ -31,10 +31,24 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.fft import ifft, irfft, rfft
 from numpy.typing import NDArray
-from scipy.fft import fft, ifft, irfft, next_fast_len, rfft
 
 IMPULSE_TAIL = 1e-18  #: the FFT grid outlasts the signal by h decaying to this × its peak
+
+
+def next_fast_len(n: int) -> int:
+    """The least 5-smooth integer 2^a·3^b·5^c ≥ ``n`` ≥ 1: a length the FFT handles fastest."""
+    best = 1 << max(n - 1, 0).bit_length()
+    p5 = 1
+    while p5 < best:
+        p35 = p5
+        while p35 < best:
+            m = p35 << max(-(-n // p35) - 1, 0).bit_length()  # least p35·2^a ≥ n
+            best = min(best, m)
+            p35 *= 3
+        p5 *= 5
+    return best
 
 
 def butter_band_pass(order: int, f_lo: float, f_hi: float,
@@ -84,7 +98,7 @@ def zero_phase_band_pass(x: NDArray[np.float64], sample_rate: float, f_lo: float
     poles, gain = butter_band_pass(order, f_lo, f_hi, sample_rate)
     ext = np.concatenate([2 * x[0] - x[edge:0:-1], x, 2 * x[-1] - x[-2:-edge - 2:-1]])
     tail = math.log(IMPULSE_TAIL) / math.log(float(np.abs(poles).max()))
-    n_fft = next_fast_len(len(ext) + math.ceil(tail), real=True)
+    n_fft = next_fast_len(len(ext) + math.ceil(tail))
     response = _response(poles, gain, order, n_fft)
     forward = _from_rest(ext, response, n_fft)
     return _from_rest(forward[::-1], response, n_fft)[::-1][edge:-edge]
@@ -93,9 +107,8 @@ def zero_phase_band_pass(x: NDArray[np.float64], sample_rate: float, f_lo: float
 def analytic_signal(x: NDArray[np.float64]) -> NDArray[np.complex128]:
     """x + i𝓗x of the real ``x`` (module doc)."""
     n = len(x)
-    weight = np.zeros(n)
-    weight[0] = 1.0
-    weight[1:(n + 1) // 2] = 2.0
-    if n % 2 == 0:
-        weight[n // 2] = 1.0
-    return ifft(fft(x) * weight)
+    half = rfft(x)  # bins 0 … n//2, the negative ones stay zero
+    half[1:(n + 1) // 2] *= 2.0
+    spectrum = np.zeros(n, complex)
+    spectrum[:len(half)] = half
+    return ifft(spectrum)
