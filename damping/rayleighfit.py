@@ -26,11 +26,29 @@ from typing import Protocol
 import numpy as np
 from chisel.damping.rayleigh import RayleighCoefficients, rayleigh_coefficients
 from numpy.typing import NDArray
-from scipy.special import chdtrc
 
 CONSISTENT_P = 0.01  #: a Rayleigh law is rejected below this chi² p-value
 XI_RESOLUTION_REL = 1e-9  #: least σ_i/ξ_i: the time fit's solver tolerance (module docstring)
 LAW = "xi = alpha/(2 omega) + beta omega/2"  #: the law tested, as the sentences spell it
+
+
+def chi2_survival(x: float, dof: int) -> float:
+    r"""P(χ²_k ≥ x) for k = ``dof`` ≥ 1 degrees of freedom, in closed form.
+
+    With u = x/2, even k: e^{−u} Σ_{i<k/2} u^i/i!; odd k: erfc(√u) + e^{−u} Σ_{i<(k−1)/2}
+    u^{i+½}/Γ(i + 3/2), the terms built by the ratio u/i resp. u/(i + ½).
+    """
+    if dof < 1:
+        raise ValueError(f"dof must be >= 1, got {dof}")
+    u = max(x, 0.0) / 2.0
+    if dof % 2:
+        total, term, start = math.erfc(math.sqrt(u)), 2.0 * math.sqrt(u / math.pi), 1.5
+    else:
+        total, term, start = 0.0, 1.0, 1.0
+    for i in range((dof - 1) // 2 if dof % 2 else dof // 2):
+        total += math.exp(-u) * term
+        term *= u / (start + i)
+    return min(total, 1.0)
 
 
 class _Mode(Protocol):
@@ -99,7 +117,7 @@ def rayleigh_test(residuals: NDArray[np.float64], sigma: NDArray[np.float64],
     if reason:
         return RayleighTest(math.nan, n - 2, math.nan, CONSISTENT_P, sigma, sys_modes, reason)
     chi2 = float(np.sum((residuals / sigma) ** 2))
-    p_value = float(chdtrc(n - 2, chi2))  # P(χ²_{n−2} ≥ χ²), scipy.stats.chi2.sf
+    p_value = chi2_survival(chi2, n - 2)
     return RayleighTest(chi2, n - 2, p_value, CONSISTENT_P, sigma, sys_modes)
 
 

@@ -1,14 +1,21 @@
-"""What the damping package uses in place of scipy.signal and scipy.stats, against them."""
+"""numpy versions of scipy in the damping package (signal, stats, special, fft), against it."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from chisel.damping.filters import analytic_signal, butter_band_pass, zero_phase_band_pass
-from chisel.damping.rayleighfit import rayleigh_test
+import scipy.fft
+from chisel.damping.filters import (
+    analytic_signal,
+    butter_band_pass,
+    next_fast_len,
+    zero_phase_band_pass,
+)
+from chisel.damping.rayleighfit import chi2_survival, rayleigh_test
 from chisel.damping.spectrum import PAD, PROMINENCE_DB, THRESHOLD_DB, find_peaks, spectrum
 from scipy.signal import butter, hilbert, sosfiltfilt
 from scipy.signal import find_peaks as scipy_find_peaks
+from scipy.special import chdtrc
 from scipy.stats import chi2
 from tolerances import BAND_PASS_VS_SCIPY_REL
 
@@ -29,7 +36,20 @@ def _decay(n: int) -> np.ndarray:
 def test_rayleigh_p_value_is_the_chi2_survival_function():
     residuals, sigma = np.array([1.0, -2.0, 0.5, 3.0]), np.full(4, 0.7)
     test = rayleigh_test(residuals, sigma, np.zeros(4))
-    assert test.p_value == chi2.sf(test.statistic, 2)
+    assert test.p_value == pytest.approx(chi2.sf(test.statistic, 2), rel=1e-14)
+
+
+@pytest.mark.parametrize("dof", range(1, 21))
+def test_chi2_survival_is_chdtrc(dof):
+    x = np.geomspace(1e-3, 200.0, 120)
+    ours = [chi2_survival(v, dof) for v in x]
+    np.testing.assert_allclose(ours, chdtrc(dof, x), rtol=1e-12)
+
+
+def test_next_fast_len_is_scipys_for_real_transforms():
+    n = np.r_[1:3000, 249_990:250_100, 262_100:262_200]
+    assert [next_fast_len(int(k)) for k in n] == [scipy.fft.next_fast_len(int(k), real=True)
+                                                  for k in n]
 
 
 @pytest.mark.parametrize(("f_hz", "w"), BANDS)
