@@ -35,7 +35,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 from chisel.damping.blas import one_blas_thread
 from numpy.typing import NDArray
 
@@ -106,6 +105,8 @@ class Stabilisation:
 def esprit_orders(y: NDArray[np.float64], sample_rate: float, orders: range,
                   rows: int = HANKEL_ROWS) -> list[NDArray[np.complex128]]:
     """Continuous poles s [1/s] of ``y`` at each model order in ``orders`` (one SVD)."""
+    import scipy.linalg  # dsyevr's subset: numpy's dsyevd picks other round-off eigenvectors
+
     rows = min(rows, len(y) // 3)
     hankel = scipy.linalg.hankel(y[:rows], y[rows - 1:])
     lead = min(max(orders), rows - 1)  # truncated: only the leading singular vectors
