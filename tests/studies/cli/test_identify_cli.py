@@ -23,11 +23,12 @@ def records(tmp_path_factory):
     return paths
 
 
-def test_identify_imports_neither_scipy_signal_nor_scipy_stats(records):
-    # their imports were ~0.8 s of identify's 1 s start-up budget (docs/identification.md)
+def test_identify_imports_no_scipy_but_linalg(records):
+    # their imports were most of identify's 1 s start-up budget (docs/identification.md)
     code = ("import sys; from chisel.studies.cli import main; "
             f"main(['identify', {str(records[0])!r}, '--quiet']); "
-            "print([m for m in sys.modules if m.startswith(('scipy.signal', 'scipy.stats'))])")
+            "print([m for m in sys.modules if m.startswith(('scipy.signal', 'scipy.stats', "
+            "'scipy.optimize', 'scipy.special', 'scipy.fft', 'scipy.sparse'))])")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           timeout=120, check=False)
     assert done.returncode == 0, done.stderr
