@@ -23,7 +23,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from chisel.fem3d.modal import Modes3D
+from chisel.fem3d.modal import Modes3D, quadrature_operator
 from numpy.typing import NDArray
 
 #: Axial modes of a slender rod carry > 0.95 of their kinetic energy axially (the rest is the
@@ -38,6 +38,8 @@ TORSIONAL_MIN = 0.8
 #: splits a continuum double root by ~1e-4; the flat tip splits it by more).
 DEGENERATE_REL = 5e-3
 KINDS = ("axial", "bending", "torsional", "mixed")
+#: quadrature points per block of the circumferential sums (34 modes: 9 MB a component)
+CHUNK_POINTS = 32768
 
 
 @dataclass(frozen=True)
@@ -74,15 +76,25 @@ def _free_component(modes: Modes3D, c: int) -> NDArray[np.float64]:
 
 
 def _circumferential_fractions(modes: Modes3D) -> NDArray[np.float64]:
-    """∫ρ(u·e_θ)² / ∫ρ|u|² about the mass axis, by the mass basis's quadrature, (n,)."""
+    """∫ρ(u·e_θ)² / ∫ρ|u|² about the mass axis, by the mass basis's quadrature, (n,).
+
+    The quadrature points are taken ``CHUNK_POINTS`` at a time: the sums need no array of every
+    mode at every point.
+    """
     basis = modes.assembly.mass_basis
     x, y = (c.ravel() for c in np.asarray(basis.global_coordinates())[:2])
     w = basis.dx.ravel()
     dx, dy = x - (x * w).sum() / w.sum(), y - (y * w).sum() / w.sum()
     r = np.maximum(np.hypot(dx, dy), 1e-12)
-    ux, uy = modes.quadrature_values(0), modes.quadrature_values(1)
-    tangential = w @ ((-dy / r)[:, None] * ux + (dx / r)[:, None] * uy) ** 2
-    total = w @ (ux**2 + uy**2) + w @ modes.quadrature_values(2) ** 2
+    ops = [quadrature_operator(modes.assembly, c) for c in range(3)]
+    tangential, total = np.zeros(modes.n_modes), np.zeros(modes.n_modes)
+    for start in range(0, len(w), CHUNK_POINTS):
+        rows = slice(start, start + CHUNK_POINTS)
+        ux, uy, uz = (op[rows] @ modes.shapes for op in ops)
+        wc = w[rows]
+        tangential += wc @ ((-dy[rows] / r[rows])[:, None] * ux
+                            + (dx[rows] / r[rows])[:, None] * uy) ** 2
+        total += wc @ (ux**2 + uy**2 + uz**2)
     return tangential / total
 
 
