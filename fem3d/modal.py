@@ -126,6 +126,11 @@ class Assembly:
         return full_from_upper(self.mass_upper)
 
     @property
+    def n_rigid_modes(self) -> int:
+        """Rigid-body modes of the pencil: 6 free–free, 0 clamped."""
+        return 0 if self.fixed_dofs.size else 6
+
+    @property
     def n_total_dofs(self) -> int:
         """All dofs of the basis, the clamped ones included."""
         return int(self.basis.N)
@@ -369,8 +374,8 @@ def modes_from_assembly(
     ``factors``: PARDISO factorizations of this assembly's pencil to reuse (the symbolic
     analysis of an inertia count just made); ``factorization`` is then PARDISO.
     """
-    free_free = assembly.fixed_dofs.size == 0
-    k = n_modes + (6 if free_free else 0)
+    free_free = assembly.n_rigid_modes > 0
+    k = n_modes + assembly.n_rigid_modes
     if not 1 <= k < assembly.n_dofs:
         raise ValueError(f"n_modes must be in [1, {assembly.n_dofs - 7}], got {n_modes}")
     K, M = assembly.stiffness_upper, assembly.mass_upper
@@ -384,8 +389,7 @@ def modes_from_assembly(
     finally:
         if factors is None:
             factor.release()
-    info = {"factorization": "pardiso" if factors is not None else factorization,
-            "factorize_s": factored - start, **info}
+    info = {"factorization": factorization, "factorize_s": factored - start, **info}
     rigid = np.zeros(0)
     if free_free:
         is_rigid = w2 < RIGID_REL * w2.max()
@@ -414,13 +418,12 @@ def modes_below_cutoff(assembly: Assembly, cutoff_hz: float, *, extra: int,
     ModalSolveError
         If the modes computed below the cutoff are fewer than the inertia count says.
     """
-    n_rigid = 0 if assembly.fixed_dofs.size else 6
     start = time.perf_counter()
     with ShiftedFactors(assembly.stiffness_upper, assembly.mass_upper) as factors:
         cutoff_hz, count = _count_below(factors, cutoff_hz)
         counted = time.perf_counter() - start
         log.info("cutoff %.0f Hz: %d eigenvalues below (inertia)", cutoff_hz, count)
-        modes = modes_from_assembly(assembly, n_modes=count - n_rigid + extra,
+        modes = modes_from_assembly(assembly, n_modes=count - assembly.n_rigid_modes + extra,
                                     factorization=factorization,
                                     factors=factors if factorization == "pardiso" else None)
     found = int((modes.frequencies_hz < cutoff_hz).sum()) + len(modes.rigid_eigenvalues)

@@ -140,7 +140,7 @@ def modes_below(assembly: Assembly, cutoff_hz: float, *, factorization: str = "p
         raise ValueError(f"cutoff must be > 0 Hz, got {cutoff_hz}")
     modes, cutoff_hz, count = modes_below_cutoff(assembly, cutoff_hz, extra=1,
                                                  factorization=factorization)
-    if count - len(modes.rigid_eigenvalues) < 1:
+    if count - assembly.n_rigid_modes < 1:
         raise ValueError(f"no elastic mode below the cutoff {cutoff_hz:.6g} Hz")
     return modes
 

@@ -248,9 +248,11 @@ def parametric_source(params: ChiselParams, kind: str = DEFAULT_KIND, *,
 
 
 def step_source(path: str | Path, params: ChiselParams, *, units: str | None = None,
-                axis: str = "principal", clamp_end: str = "min") -> SolidSource:
+                axis: str = "principal", clamp_end: str = "min",
+                cache_dir: str | Path | None = None) -> SolidSource:
     """The solid of STEP file ``path`` (read and checked by
-    :func:`chisel.geometry.step.read_cad`), the material and gauge from ``params``.
+    :func:`chisel.geometry.step.read_cad`), the material and gauge from ``params``, its sliced
+    profile cached in ``cache_dir`` (None: the default cache).
 
     Raises ``ValueError`` naming the file if it cannot be read or is no chisel, and if
     ``gauge_from_impact_mm`` does not lie inside the solid; both before any slicing or meshing.
@@ -258,7 +260,8 @@ def step_source(path: str | Path, params: ChiselParams, *, units: str | None = N
     from chisel.geometry.step import read_cad
 
     source = SolidSource(params=params, kind="step",
-                         cad=read_cad(path, units=units, axis=axis, clamp_end=clamp_end))
+                         cad=read_cad(path, units=units, axis=axis, clamp_end=clamp_end),
+                         cache_dir=None if cache_dir is None else str(cache_dir))
     below, length = params.gauge_from_impact_mm, source.length_mm
     if below and not below < length:
         raise ValueError(

@@ -373,3 +373,7 @@ BAND_PASS_VS_SCIPY_REL = 1e-8
 #: our Levenberg–Marquardt vs scipy's MINPACK lmder on the same problem, relative to x: the
 #: iterates agree to round-off (1e-11 measured), the stopping tests then fire on the same step
 LM_VS_SCIPY_REL = 1e-9
+
+#: a PARDISO LDLᵀ solve of a well-conditioned 60x60 system (condition ~1e2) against a dense
+#: LAPACK solve: both backward stable, so they agree to a few hundred ulps
+FACTOR_SOLVE_REL = 1e-12

@@ -13,7 +13,7 @@ import argparse
 import inspect
 import re
 from collections.abc import Callable
-from dataclasses import MISSING, fields, replace
+from dataclasses import MISSING, fields
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
 
@@ -95,14 +95,11 @@ def source_from(args: argparse.Namespace, params: ChiselParams) -> SolidSource:
     if args.cad is None:
         if any(v is not None for v in frame.values()):
             raise ValueError("--cad-units, --axis and --clamp-end need --cad FILE.step")
-        source = parametric_source(params, kind or DEFAULT_KIND)
-    elif kind is not None:
+        return parametric_source(params, kind or DEFAULT_KIND, cache_dir=mesh_cache(args))
+    if kind is not None:
         raise ValueError("--kind names a parametric solid: it cannot be combined with --cad")
-    else:
-        source = step_source(args.cad, params, units=frame["units"],
-                             axis=frame["axis"] or "principal",
-                             clamp_end=frame["clamp_end"] or "min")
-    return replace(source, cache_dir=mesh_cache(args))
+    return step_source(args.cad, params, units=frame["units"], axis=frame["axis"] or "principal",
+                       clamp_end=frame["clamp_end"] or "min", cache_dir=mesh_cache(args))
 
 
 def add_memory_option(parser: argparse.ArgumentParser) -> None:

@@ -132,6 +132,37 @@ def test_inertia_count_matches_the_spectrum(cantilever):
         assert count_eigenvalues_below(K, M, middle**2) == k + 1
 
 
+def test_shifted_factors_reuse_the_analysis_or_redo_it_for_a_new_pattern():
+    """ShiftedFactors at σ, then at σ' (same pattern: numerical phase only), then a factor
+    refactored with another pattern: every inertia is the dense spectrum's count below σ
+    (numpy's eigvalsh), every solve numpy's dense one."""
+    import scipy.sparse as sp
+    from chisel.fem3d.factor import PardisoFactor, ShiftedFactors, upper_triangle
+
+    rng = np.random.default_rng(1)
+    n = 60
+    K = sp.diags([-1.0, 2.0 + rng.random(n), -1.0], [-1, 0, 1], shape=(n, n)).tocsr()
+    M = sp.diags(1.0 + rng.random(n)).tocsr()
+    scale = 1.0 / np.sqrt(M.diagonal())  # K x = λ M x with M diagonal: M^-1/2 K M^-1/2
+    lam = np.linalg.eigvalsh(scale[:, None] * K.toarray() * scale[None, :])
+    b = rng.standard_normal(n)
+    with ShiftedFactors(upper_triangle(K), upper_triangle(M)) as factors:
+        for sigma in (0.5 * (lam[9] + lam[10]), 0.5 * (lam[29] + lam[30]), -1.0):
+            factor = factors.at(sigma)
+            assert factors.inertia_below(sigma) == int((lam < sigma).sum())
+            np.testing.assert_allclose(factor.solve(b), np.linalg.solve(
+                (K - sigma * M).toarray(), b), rtol=tol.FACTOR_SOLVE_REL,
+                atol=tol.FACTOR_SOLVE_REL * np.abs(b).max())
+    factor = PardisoFactor(upper_triangle(K + sp.eye(n)))
+    try:
+        D = sp.diags(2.0 + rng.random(n)).tocsr()  # a pattern of the diagonal only
+        factor.refactor(upper_triangle(D))
+        np.testing.assert_allclose(factor.solve(b), b / D.diagonal(),
+                                   rtol=tol.FACTOR_SOLVE_REL)
+    finally:
+        factor.release()
+
+
 def test_a_residual_above_the_bound_is_refused(monkeypatch):
     mesh = box_tet_mesh(width_mm=10, depth_mm=10, length_mm=50, cells=(1, 1, 4))
     monkeypatch.setattr(modal, "RESIDUAL_MAX", 1e-30)
