@@ -87,7 +87,7 @@ def quarter_wave_estimates_hz(assembly: Assembly, n: int) -> NDArray[np.float64]
     z = assembly.mesh.p[2]
     length, c = float(z.max() - z.min()), assembly.material.bar_wave_speed
     k = np.arange(1, n + 1)
-    return (2 * k - 1) * c / (4 * length) if assembly.fixed_dofs.size else k * c / (2 * length)
+    return (2 * k - 1) * c / (4 * length) if assembly.clamped else k * c / (2 * length)
 
 
 def axial_groups(classes: ModeClasses, frequencies_hz: NDArray) -> list[tuple[int, ...]]:

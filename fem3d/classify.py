@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from chisel.fem3d.modal import Modes3D, quadrature_operator
+from chisel.geometry.symmetry import AXIS
 from numpy.typing import NDArray
 
 #: Axial modes of a slender rod carry > 0.95 of their kinetic energy axially (the rest is the
@@ -84,7 +85,8 @@ def _circumferential_fractions(modes: Modes3D) -> NDArray[np.float64]:
     basis = modes.assembly.mass_basis
     x, y = (c.ravel() for c in np.asarray(basis.global_coordinates())[:2])
     w = basis.dx.ravel()
-    dx, dy = x - (x * w).sum() / w.sum(), y - (y * w).sum() / w.sum()
+    dx, dy = (c - _axis_coordinate(c, w, plane, modes.assembly.mirror_planes)
+              for c, plane in ((x, "x"), (y, "y")))
     r = np.maximum(np.hypot(dx, dy), 1e-12)
     ops = [quadrature_operator(modes.assembly, c) for c in range(3)]
     tangential, total = np.zeros(modes.n_modes), np.zeros(modes.n_modes)
@@ -98,12 +100,21 @@ def _circumferential_fractions(modes: Modes3D) -> NDArray[np.float64]:
     return tangential / total
 
 
+def _axis_coordinate(c: NDArray[np.float64], w: NDArray[np.float64], plane: str,
+                     planes: tuple[str, ...]) -> float:
+    """The mass axis's coordinate ``c`` (x or y, the normal of ``plane``) from points ``c``
+    with weights ``w``: 0 on a reduced solid's mirror plane (the whole solid's axis lies in it)."""
+    return 0.0 if plane in planes else float((c * w).sum() / w.sum())
+
+
 def _effective_mass_fractions(modes: Modes3D) -> NDArray[np.float64]:
     """Γ_d² / (r_dᵀ M r_d) with Γ_d = φᵀ M r_d, r_d the unit translation along d of the free
-    dofs (M = M_II; its sum over all modes is 1), (n, 3)."""
+    dofs (M = M_II; its sum over all modes is 1), (n, 3). On a reduced solid the modes are
+    the whole solid's symmetric ones, whose Γ along a mirror plane's normal is 0."""
     M, X = modes.assembly.mass, modes.shapes[modes.assembly.free_dofs]
-    out = np.empty((modes.n_modes, 3))
-    for c in range(3):
+    out = np.zeros((modes.n_modes, 3))
+    normals = {AXIS[plane] for plane in modes.assembly.mirror_planes}
+    for c in set(range(3)) - normals:
         r = _free_component(modes, c)
         Mr = M @ r
         out[:, c] = (X.T @ Mr) ** 2 / (r @ Mr)

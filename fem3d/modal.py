@@ -62,6 +62,7 @@ from chisel.fem3d.factor import (
 )
 from chisel.fem3d.forms import Material, mass_form, stiffness_form
 from chisel.fem3d.mesh import skfem_mesh, vertex_displacements
+from chisel.geometry.symmetry import AXIS, PLANES, symmetry_tag
 from chisel.geometry.tetmesh import TetMesh
 from numpy.typing import NDArray
 
@@ -72,6 +73,8 @@ log = logging.getLogger(__name__)
 #: drawing chisel reached 1.0-1.1e-6 at 460-540k DOFs (its ‖Kx‖ is small); 1e-5 still means
 #: ω² is right to ~1e-10 (quadratic in the error), far below any discretisation error here.
 RESIDUAL_MAX = 1e-5
+#: Rigid-body modes of a free–free solid symmetric about 0, 1, 2 mirror planes
+RIGID_MODES = (6, 3, 1)
 #: Largest accepted |ΦᵀMΦ − I|: Lanczos keeps orthogonality to ~1e-12 at these sizes.
 ORTHOGONALITY_MAX = 1e-8
 #: A free–free mode with ω² below this fraction of the largest computed ω² is rigid: rigid
@@ -106,9 +109,12 @@ class Assembly:
     basis: Any  #: vector skfem CellBasis for the dof numbering only (no quadrature points)
     stiffness_upper: sp.csr_matrix  #: upper triangle of K_II [N/m] (free dofs), (n, n)
     mass_upper: sp.csr_matrix  #: upper triangle of M_II [kg] (free dofs), (n, n)
-    fixed_dofs: NDArray[np.int64]  #: clamped dofs (empty: free–free)
+    fixed_dofs: NDArray[np.int64]  #: clamped dofs and normal dofs on mirror planes
     free_dofs: NDArray[np.int64]  #: the remaining dofs, ascending: row i of K_II is dof free[i]
     seconds: float  #: wall time of basis building and assembly [s]
+    clamped: bool  #: whether a clamp boundary is fixed (False: free–free)
+    #: the mirror planes the mesh slides on (a reduced solid: its symmetric modes only)
+    mirror_planes: tuple[str, ...]
 
     @property
     def n_dofs(self) -> int:
@@ -127,8 +133,10 @@ class Assembly:
 
     @property
     def n_rigid_modes(self) -> int:
-        """Rigid-body modes of the pencil: 6 free–free, 0 clamped."""
-        return 0 if self.fixed_dofs.size else 6
+        """Rigid-body modes of the pencil: 0 clamped; free–free the rigid motions symmetric
+        about every mirror plane, 6 with none, 3 with one (two translations in it, the
+        rotation about its normal), 1 with two (the translation along the axis)."""
+        return 0 if self.clamped else RIGID_MODES[len(self.mirror_planes)]
 
     @property
     def n_total_dofs(self) -> int:
@@ -205,15 +213,23 @@ def assemble(
     start = time.perf_counter()
     scalar = ElementTetP2() if order == 2 else ElementTetP1()
     dofs = Basis(m, ElementVector(scalar), quadrature=(np.zeros((3, 0)), np.zeros(0)))
-    fixed = dofs.get_dofs(clamp).all() if clamp else np.zeros(0, np.int64)
-    fixed = np.unique(fixed).astype(np.int64)
+    planes = mirror_planes(m)
+    fixed = [dofs.get_dofs(clamp).all()] if clamp else []
+    fixed += [dofs.get_dofs(symmetry_tag(plane)).all(f"u^{AXIS[plane] + 1}") for plane in planes]
+    fixed = np.unique(np.concatenate(fixed) if fixed else np.zeros(0)).astype(np.int64)
     free = np.setdiff1d(np.arange(dofs.N), fixed)
     K, M = _matrices(m, material, order, method, dofs, free)
     seconds = time.perf_counter() - start
     log.info("assembled P%d: %d dofs (%d free) in %.2f s", order, dofs.N, len(free), seconds)
     return Assembly(mesh=m, order=order, material=material, basis=dofs, stiffness_upper=K,
-                    mass_upper=M,
-                    fixed_dofs=fixed, free_dofs=free, seconds=seconds)
+                    mass_upper=M, fixed_dofs=fixed, free_dofs=free, seconds=seconds,
+                    clamped=clamp is not None, mirror_planes=planes)
+
+
+def mirror_planes(m: Any) -> tuple[str, ...]:
+    """The mirror planes skfem mesh ``m`` has boundaries on (a reduced solid's, see
+    :mod:`chisel.geometry.symmetry`); none for a whole solid."""
+    return tuple(p for p in PLANES if symmetry_tag(p) in (m.boundaries or {}))
 
 
 @dataclass(frozen=True)

@@ -78,13 +78,21 @@ def is_clamp_box(zmax_mm: float, p: EndPlanes) -> bool:
     return zmax_mm <= p.clamp_length_mm + 1e-6 * p.total_length_mm
 
 
-def _surface_groups(gmsh: Any, p: EndPlanes) -> dict[str, list[int]]:
-    """Surface tags of clamp, impact and lateral, from each face's bounding box."""
+def _surface_groups(gmsh: Any, p: EndPlanes, planes: tuple[str, ...]) -> dict[str, list[int]]:
+    """Surface tags of clamp, impact and lateral, and of the faces on each mirror plane of
+    ``planes`` (:func:`chisel.geometry.symmetry.symmetry_tag`), from each face's bounding box."""
+    from chisel.geometry.symmetry import AXIS, symmetry_tag
+
     tol = 1e-6 * p.total_length_mm
     groups: dict[str, list[int]] = {"clamp": [], "impact": [], "lateral": []}
+    groups |= {symmetry_tag(plane): [] for plane in planes}
     for _, tag in gmsh.model.getEntities(2):
-        _, _, zmin, _, _, zmax = gmsh.model.getBoundingBox(2, tag)
-        if is_clamp_box(zmax, p):
+        box = np.reshape(gmsh.model.getBoundingBox(2, tag), (2, 3))
+        zmin, zmax = box[:, 2]
+        on = [plane for plane in planes if np.all(np.abs(box[:, AXIS[plane]]) <= tol)]
+        if on:
+            groups[symmetry_tag(on[0])].append(tag)
+        elif is_clamp_box(zmax, p):
             groups["clamp"].append(tag)
         elif zmin >= p.total_length_mm - tol:
             groups["impact"].append(tag)
@@ -137,18 +145,19 @@ def _extract(gmsh: Any, groups: dict[str, list[int]], order: int) -> tuple:
 
 
 def _generate(gmsh: Any, step: Path, ends: EndPlanes, h_mm: float, grading: Grading | None,
-              order: int, shape: Any, circle: int | None) -> tuple:
+              order: int, shapes: tuple[Any, Any], circle: int | None,
+              planes: tuple[str, ...]) -> tuple:
     _configure(gmsh, h_mm, circle)
     gmsh.model.occ.importShapes(str(step))
     gmsh.model.occ.synchronize()
-    groups = _surface_groups(gmsh, ends)
+    groups = _surface_groups(gmsh, ends, planes)
     for name, surfaces in groups.items():
         gmsh.model.addPhysicalGroup(2, surfaces, name=name)
     info: dict[str, Any] = {}
     if circle is None:
         from chisel.geometry.graded_mesh import size_fields
 
-        info = size_fields(gmsh, shape, ends, h_mm=h_mm, grading=grading)
+        info = size_fields(gmsh, shapes, ends, h_mm=h_mm, grading=grading)
         gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
     gmsh.model.mesh.generate(3)
     if order == 2:
@@ -157,8 +166,14 @@ def _generate(gmsh: Any, step: Path, ends: EndPlanes, h_mm: float, grading: Grad
 
 
 def gmsh_tets(shape: Any, ends: EndPlanes, *, h_mm: float, grading: Grading | None = None,
-              order: int = 1, sized: bool = False) -> tuple:
+              order: int = 1, sized: bool = False, mirror_planes: tuple[str, ...] = ()) -> tuple:
     """Mesh ``shape`` through its STEP with gmsh: (points (n, 3), tets, tags, info).
+
+    With ``mirror_planes`` (``sized`` only) the mesh is of the solid's reduced part
+    (:func:`chisel.geometry.symmetry.reduced_solid`), its faces on each plane tagged
+    ``symmetry_<plane>`` and their nodes put exactly on it; the grading's singular edges are
+    the whole solid's on that part (the nearest singular edge of a point of the part lies in
+    the part), so the mesh is the whole solid's size field restricted to it.
 
     ``ends`` places the clamp and impact faces (``ChiselParams``, or a STEP solid's
     :class:`~chisel.geometry.step.CadSolid`). ``tets`` is (m, 4) for ``order`` 1 and (m, 10)
@@ -180,13 +195,20 @@ def gmsh_tets(shape: Any, ends: EndPlanes, *, h_mm: float, grading: Grading | No
     if not sized and not isinstance(ends, ChiselParams):
         raise TypeError("gmsh's curvature sizing follows ChiselParams' shank: pass sized=True "
                         f"for a {type(ends).__name__}")
+    if mirror_planes and not sized:
+        raise ValueError("a reduced (mirror_planes) mesh is sized: pass sized=True")
     circle = None if sized else circle_elements(ends, h_mm)
+    meshed = shape
+    if mirror_planes:
+        from chisel.geometry.symmetry import reduced_solid
+
+        meshed = reduced_solid(shape, mirror_planes)
     with tempfile.TemporaryDirectory(prefix="chisel-gmsh-") as tmp:
-        step = export_step(shape, Path(tmp) / "solid.step")
+        step = export_step(meshed, Path(tmp) / "solid.step")
         gmsh.initialize(readConfigFiles=False, interruptible=False)
         try:
-            points, tets, tags, info = _generate(gmsh, step, ends, h_mm, grading, order, shape,
-                                                 circle)
+            points, tets, tags, info = _generate(gmsh, step, ends, h_mm, grading, order,
+                                                 (meshed, shape), circle, mirror_planes)
         finally:
             gmsh.finalize()
     used = np.unique(tets)
@@ -196,5 +218,9 @@ def gmsh_tets(shape: Any, ends: EndPlanes, *, h_mm: float, grading: Grading | No
     flip = orient_positive(points, tets[:, :4])[:, 1] != tets[:, 1]
     tets[flip] = tets[flip][:, [0, 2, 1, 3, 6, 5, 4, 7, 9, 8][:tets.shape[1]]]
     tags = {name: renumber[t] for name, t in tags.items()}
+    if mirror_planes:
+        from chisel.geometry.symmetry import snap_to_planes
+
+        points = snap_to_planes(points, tags, mirror_planes)
     info |= {"order": order} | ({} if sized else {"circle_elements": circle})
-    return points, tets, tags, info
+    return points, tets, tags, info | {"cad_volume_mm3": meshed.Volume()}

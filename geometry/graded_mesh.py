@@ -100,9 +100,10 @@ class Grading:
     def law_field(self, gmsh: Any, shape: Any, ends: EndPlanes, *, h_mm: float) -> tuple:
         """(gmsh field of s(d) (C++ Distance + MathEval), info).
 
-        The singular edges are found on ``shape``'s B-rep (its clamp faces those of ``ends``,
-        :func:`~chisel.geometry.gmsh_mesh.is_clamp_box`) and matched to the imported model's
-        curves by their parametric midpoints (within :data:`MATCH_TOL_MM`).
+        The singular edges are found on ``shape``'s B-rep (the whole solid; its clamp faces
+        those of ``ends``, :func:`~chisel.geometry.gmsh_mesh.is_clamp_box`) and matched to the
+        imported model's curves (the whole solid or a reduced part of it) by their parametric
+        midpoints (within :data:`MATCH_TOL_MM`).
         """
         from chisel.geometry.gmsh_mesh import is_clamp_box
         from chisel.geometry.singular import singular_edges
@@ -133,14 +134,18 @@ class Grading:
                      "edge_size_mm": edge}
 
 
-def size_fields(gmsh: Any, shape: Any, ends: EndPlanes, *, h_mm: float,
+def size_fields(gmsh: Any, shapes: tuple[Any, Any], ends: EndPlanes, *, h_mm: float,
                 grading: Grading | None) -> dict[str, Any]:
     """Set gmsh's background size: the minimum of the curved faces' sizes
-    (:func:`curvature_fields`) and, if ``grading``, its law s(d); returns info."""
-    fields = curvature_fields(gmsh, shape, h_mm)
+    (:func:`curvature_fields`) and, if ``grading``, its law s(d); returns info.
+
+    ``shapes``: (the solid gmsh meshes, the whole solid whose singular edges grade it).
+    """
+    meshed, whole = shapes
+    fields = curvature_fields(gmsh, meshed, h_mm)
     info: dict[str, Any] = {"curved_surfaces": len(fields)}
     if grading is not None:
-        law, more = grading.law_field(gmsh, shape, ends, h_mm=h_mm)
+        law, more = grading.law_field(gmsh, whole, ends, h_mm=h_mm)
         fields.append(law)
         info |= more
     if fields:
@@ -353,34 +358,37 @@ def _quadratic(points: NDArray, tets10: NDArray, tags: dict) -> tuple:
     return np.vstack([vertices, mid_points]), tets, tags, int(far.sum())
 
 
-def graded_options(h_mm: float, grading: Grading | None, order: int) -> dict[str, Any]:
-    """Every setting that changes a graded mesh (the cache key's mesher part)."""
+def graded_options(h_mm: float, grading: Grading | None, order: int,
+                   mirror_planes: tuple[str, ...] = ()) -> dict[str, Any]:
+    """Every setting that changes a graded mesh (the cache key's mesher part); a reduced mesh
+    (``mirror_planes``) is keyed by its planes."""
     from chisel.geometry.gmsh_mesh import SIZE_FLOOR_PER_H, gmsh_base_options
 
     sizing = {"arc_ref_mm": ARC_REF_MM, "one_element_turn_rad": ONE_ELEMENT_TURN_RAD,
               "floor_per_h": SIZE_FLOOR_PER_H, "extend_from_boundary": 0}
+    reduced = {"mirror_planes": list(mirror_planes)} if mirror_planes else {}
     return gmsh_base_options(h_mm) | sizing | {
         "grading": asdict(grading) if grading else None, "order": int(order),
-        "graded_format": GRADED_FORMAT}
+        "graded_format": GRADED_FORMAT} | reduced
 
 
 def build_graded_mesh(source: SolidSource, *, h_mm: float, grading: Grading | None = Grading(),
-                      order: int = 2) -> TetMesh:
-    """Mesh ``source`` with gmsh now: graded, order 1 or 2 (no cache), checked."""
+                      order: int = 2, mirror_planes: tuple[str, ...] = ()) -> TetMesh:
+    """Mesh ``source`` with gmsh now: graded, order 1 or 2 (no cache), checked; with
+    ``mirror_planes``, its reduced part (:func:`chisel.geometry.gmsh_mesh.gmsh_tets`)."""
     from chisel.geometry.gmsh_mesh import gmsh_tets
     from chisel.geometry.mesh import check_mesh, check_request
 
     check_request(h_mm=h_mm, mesher="gmsh")
-    shape = source.shape
     start = time.perf_counter()
-    points, tets, tags, info = gmsh_tets(shape, source.ends, h_mm=h_mm, grading=grading,
-                                         order=order, sized=True)
+    points, tets, tags, info = gmsh_tets(source.shape, source.ends, h_mm=h_mm, grading=grading,
+                                         order=order, sized=True, mirror_planes=mirror_planes)
     if order == 2:
         points, tets, tags, straightened = _quadratic(points, tets, tags)
         info |= {"quadratic_vertices": int(tets.max()) + 1, "straightened_edges": straightened}
     info |= {"mesher": "gmsh", "kind": source.label, "h_mm": float(h_mm),
-             "seconds": time.perf_counter() - start, "cad_volume_mm3": shape.Volume(),
-             "options": graded_options(h_mm, grading, order)}
+             "seconds": time.perf_counter() - start,
+             "options": graded_options(h_mm, grading, order, mirror_planes)}
     mesh = TetMesh(points_mm=points, tets=tets, tags=tags, gauge_mm=np.full(3, np.nan),
                    info=info)
     if order == 2:
@@ -393,16 +401,18 @@ def build_graded_mesh(source: SolidSource, *, h_mm: float, grading: Grading | No
 
 
 def graded_mesh(source: SolidSource, *, h_mm: float, grading: Grading | None = Grading(),
-                order: int = 2, cache_dir: str | Path | None = None) -> TetMesh:
+                order: int = 2, cache_dir: str | Path | None = None,
+                mirror_planes: tuple[str, ...] = ()) -> TetMesh:
     """:func:`build_graded_mesh`, through the mesh cache (key: the source's parameters and
     kind, :func:`graded_options`), with the source's gauge set."""
     from chisel.geometry.cache import MeshCache, cache_key
 
     cache = MeshCache(cache_dir)
     key = cache_key(source.params, kind=source.mesh_kind, mesher="gmsh",
-                    options=graded_options(h_mm, grading, order))
+                    options=graded_options(h_mm, grading, order, mirror_planes))
     mesh = cache.load(key)
     if mesh is None:
-        mesh = build_graded_mesh(source, h_mm=h_mm, grading=grading, order=order)
+        mesh = build_graded_mesh(source, h_mm=h_mm, grading=grading, order=order,
+                                 mirror_planes=mirror_planes)
         cache.store(key, mesh)
     return replace(mesh, gauge_mm=np.array(source.gauge_mm))

@@ -200,6 +200,16 @@ class SolidSource:
         return build_solid(self.params, self.kind)
 
     @cached_property
+    def mirror_planes(self) -> tuple[str, ...]:
+        """The planes x = 0, y = 0 the solid is mirror-symmetric about
+        (:mod:`chisel.geometry.symmetry`): both for a parametric solid, by construction (its
+        features come in pairs on ±x and ±y; tested on the B-rep), those found on a STEP
+        solid's B-rep."""
+        from chisel.geometry.symmetry import PLANES, mirror_planes
+
+        return PLANES if self.cad is None else mirror_planes(self.cad.shape)
+
+    @cached_property
     def sliced(self) -> SlicedProfile:
         """A(z) sliced on the solid's B-rep and the sections found on it (on first use),
         through the slice cache (:class:`chisel.geometry.cache.SliceCache` in ``cache_dir``):

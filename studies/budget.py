@@ -76,15 +76,17 @@ def _cylinder_3d(source: SolidSource, n: int, estimates: NDArray[np.float64], *,
                  ) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
     """(3D axial frequencies [Hz], their error bounds or None) of a budget solid: certified
     with ``certify``, or one level of ``h_mm`` if it is None."""
-    from chisel.studies.convergence.certified import solve_axial
+    from chisel.studies.convergence.certified import certify_frequencies, single_level
 
     log.info("error budget: 3D %s", source.label)
-    finest, certified = solve_axial(source, options=replace(certify or CertifyOptions(),
-                                                            n_axial=n),
-                                    h_mm=h_mm if certify is None else None,
-                                    estimates_hz=estimates, cache_dir=cache_dir)
-    return (finest.axial.axial_frequencies_hz,
-            None if certified is None else certified.errors_hz)
+    options = replace(certify or CertifyOptions(), n_axial=n)
+    if certify is None:
+        level = single_level(source, h_mm=h_mm, options=options, estimates_hz=estimates,
+                             cache_dir=cache_dir)
+        return level.axial.axial_frequencies_hz, None
+    certified = certify_frequencies(source, options=options, estimates_hz=estimates,
+                                    cache_dir=cache_dir)
+    return certified.frequencies_hz, certified.errors_hz
 
 
 def error_budget(source: SolidSource, f3d_hz: NDArray[np.float64], *,

@@ -349,12 +349,13 @@ def verify_3d(result: CalibrationResult, *, certify: CertifyOptions,
     """Certify ``result``'s fitted chisel (solid ``result.kind``) in 3D with ``certify``
     (its ``n_axial`` raised to the targets' if below); the mesh cache in ``cache_dir``."""
     from chisel.geometry.source import parametric_source
-    from chisel.studies.convergence.certified import certify_axial
+    from chisel.studies.convergence.certified import certify_frequencies
 
     n = len(result.targets_hz)
     if certify.n_axial < n:
         certify = replace(certify, n_axial=n)
-    run = certify_axial(parametric_source(result.params, result.kind), options=certify,
-                        cache_dir=cache_dir, estimates_hz=result.frequencies_hz)
+    certified = certify_frequencies(parametric_source(result.params, result.kind),
+                                    options=certify, cache_dir=cache_dir,
+                                    estimates_hz=result.frequencies_hz)
     return Verification3D(kind=result.kind, rod=result.rod, targets_hz=result.targets_hz,
-                          rod_hz=result.frequencies_hz, certified=run.frequencies)
+                          rod_hz=result.frequencies_hz, certified=certified)

@@ -35,6 +35,7 @@ import numpy as np
 from chisel.fem1d import Rod, rod_modes
 from chisel.fem1d.rods import SourceRods, source_rods
 from chisel.fem3d.axial import AxialModes
+from chisel.fem3d.factor import symmetric_product
 from chisel.geometry.source import Capability, SolidSource
 from chisel.studies.areas import AreaMeasurement
 from chisel.studies.budget import BudgetRow
@@ -113,9 +114,10 @@ def modal_damping(law: DampingLaw, f1d_hz: NDArray, axial: AxialModes) -> ModalD
     modes = axial.modes
     idx = list(axial.axial)
     omega3 = modes.omega[idx]
-    C = law.coefficients.matrix(modes.assembly.mass, modes.assembly.stiffness)
+    # C's upper triangle from the stored ones (the full K and M are never built)
+    C = law.coefficients.matrix(modes.assembly.mass_upper, modes.assembly.stiffness_upper)
     X = modes.shapes[modes.assembly.free_dofs][:, idx]
-    projected = np.einsum("ij,ij->j", X, C @ X) / (2 * omega3)
+    projected = np.einsum("ij,ij->j", X, symmetric_product(C, X)) / (2 * omega3)
     return ModalDamping.of(law, f1d_hz=np.asarray(f1d_hz, float), omega3d=omega3,
                            xi_3d_projected=projected)
 
@@ -233,10 +235,13 @@ def _areas(source: SolidSource, f3: NDArray[np.float64]) -> AreaMeasurement:
 
 def _budget(source: SolidSource, f3: NDArray[np.float64], errors: NDArray[np.float64] | None,
             options: CompareOptions) -> tuple[BudgetRow, ...]:
+    """The error budget; its simpler solids' sequences on their quarters (``symmetry``): only
+    their axial frequencies are used, the symmetric modes of a solid mirror-symmetric about
+    x = 0 and y = 0 by construction."""
     from chisel.studies.budget import error_budget
 
     certify = None if options.h_mm is not None else replace(
-        options.certify, rtol=options.budget_rtol, h0_mm=options.budget_h0_mm)
+        options.certify, rtol=options.budget_rtol, h0_mm=options.budget_h0_mm, symmetry=True)
     return error_budget(source, f3, f3d_error_hz=errors, certify=certify, h_mm=options.h_mm,
                         cache_dir=options.mesh_cache)
 

@@ -67,6 +67,7 @@ _ENTRY_POINTS = {
     "compare": "chisel.studies.compare",
     "CompareOptions": "chisel.studies.compare",
     "certify_axial": "chisel.studies.convergence.certified",
+    "certify_frequencies": "chisel.studies.convergence.certified",
     "CertifyOptions": "chisel.studies.convergence.certified",
 }
 

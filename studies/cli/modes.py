@@ -139,7 +139,7 @@ def _run_certified(args: argparse.Namespace, source: SolidSource, options: Modes
     was not met: the bars printed hold, wider than asked)."""
     from chisel.fem1d import rod_modes
     from chisel.fem1d.rods import source_sliced_rod
-    from chisel.studies.convergence.certified import certify_axial
+    from chisel.studies.convergence.certified import certify_frequencies
     from chisel.studies.memory import check_certified
 
     if args.model != "3d":
@@ -150,8 +150,8 @@ def _run_certified(args: argparse.Namespace, source: SolidSource, options: Modes
                                    max_memory_gb=bound)
     check_certified(source, h0_mm=certify.h0_mm, bound_gb=bound)
     estimates = rod_modes(source_sliced_rod(source), certify.n_axial).frequencies_hz
-    result = certify_axial(source, options=certify, estimates_hz=estimates,
-                           cache_dir=opts.mesh_cache(args)).frequencies
+    result = certify_frequencies(source, options=certify, estimates_hz=estimates,
+                                 cache_dir=opts.mesh_cache(args))
     if args.json:
         print_json(args, {"model": "3d", "certified": result.to_dict(),
                           "source": source.describe().to_dict()})

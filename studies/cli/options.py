@@ -131,8 +131,13 @@ def damping_options(args: argparse.Namespace) -> DampingLawOptions:
                              damping_file=args.damping_file)
 
 
+#: the command-line options of the certified sequence (their CertifyOptions field names)
+CERTIFY_OPTIONS = ("rtol", "h0_mm", "max_levels", "symmetry")
+
+
 def add_certify_options(parser: argparse.ArgumentParser) -> None:
-    """``--rtol``, ``--h0-mm`` and ``--max-levels`` of the certified 3D sequence."""
+    """``--rtol``, ``--h0-mm``, ``--max-levels`` and ``--symmetry`` of the certified 3D
+    sequence."""
     from chisel.studies.convergence.certified import CertifyOptions
 
     d = CertifyOptions()
@@ -145,6 +150,10 @@ def add_certify_options(parser: argparse.ArgumentParser) -> None:
                         "divides it by sqrt(2))")
     g.add_argument("--max-levels", type=int, default=None,
                    help=f"most levels (default {d.max_levels})")
+    g.add_argument("--symmetry", action="store_const", const=True, default=None,
+                   help="solve the levels on the solid's part beyond its mirror planes "
+                        "x = 0, y = 0 (a quarter of a parametric chisel; a STEP solid's planes "
+                        "are found on its B-rep), the finest level again whole")
 
 
 def certify_options(args: argparse.Namespace, *, rtol: float, n_axial: int,
@@ -153,14 +162,14 @@ def certify_options(args: argparse.Namespace, *, rtol: float, n_axial: int,
     defaults); a ``ValueError`` names the option."""
     from chisel.studies.convergence.certified import CertifyOptions
 
-    return options_from(CertifyOptions, args, {"h0_mm": "h0_mm", "max_levels": "max_levels"},
+    return options_from(CertifyOptions, args, {name: name for name in CERTIFY_OPTIONS[1:]},
                         rtol=rtol, n_axial=n_axial, max_memory_gb=max_memory_gb)
 
 
 def refuse_certify_options(args: argparse.Namespace, why: str) -> None:
     """Raise ``ValueError`` if a certified-sequence option was given where nothing is
     certified (``why``), instead of ignoring it."""
-    given = [f"--{n.replace('_', '-')}" for n in ("rtol", "h0_mm", "max_levels")
+    given = [f"--{n.replace('_', '-')}" for n in CERTIFY_OPTIONS
              if getattr(args, n, None) is not None]
     if given:
         raise ValueError(f"{', '.join(given)} shape the certified 3D sequence: {why}")

@@ -37,12 +37,11 @@ def register(sub: argparse._SubParsersAction, common: argparse.ArgumentParser) -
 
 def study_options(args: argparse.Namespace) -> StudyOptions:
     """The :class:`StudyOptions` of the command line (the preset's certified sequence with the
-    ``--rtol``, ``--h0-mm`` and ``--max-levels`` given)."""
+    certified-sequence options given, :data:`~chisel.studies.cli.options.CERTIFY_OPTIONS`)."""
     from dataclasses import replace
 
     preset = StudyOptions.preset(quick=args.quick)
-    given = {k: getattr(args, k) for k in ("rtol", "h0_mm", "max_levels")
-             if getattr(args, k) is not None}
+    given = {k: getattr(args, k) for k in opts.CERTIFY_OPTIONS if getattr(args, k) is not None}
     certify = opts.options_from(type(preset.certify), argparse.Namespace(**given),
                            {k: k for k in given}, **{k: v for k, v in vars(preset.certify).items()
                                                      if k not in given})

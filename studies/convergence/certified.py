@@ -63,6 +63,9 @@ ORDER_BRACKET = (1.0, 8.0)  #: orders in h an asymptotic sequence may show [-]
 #: grow unevenly, so three levels can overstate it (the clamped Ø10 × 25 mm cylinder against
 #: its axisymmetric P4 reference: observed 4.2 and 3.4, true 3.0 and 2.1).
 ORDER_CAP = 2.0
+#: The whole mesh's axial frequencies match its reduced part's to this [-]: the same discrete
+#: problem, solved to residuals ~1e-7 (eigenvalue errors ~1e-14); 1e-9 seen on the drawing.
+MIRROR_MATCH_REL = 1e-7
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -80,6 +83,9 @@ class CertifyOptions:
     #: every level also solves every mode below this [Hz] (what is computed on the finest
     #: level needs them, e.g. a modal sum); 0: only up to past the n-th axial mode
     modes_below_hz: float = 0.0
+    #: solve the levels on the solid's reduced part when it has mirror planes (its symmetric
+    #: modes, the axial ones among them), the finest level again whole for its other modes
+    symmetry: bool = False
 
     def __post_init__(self) -> None:
         if not self.modes_below_hz >= 0:
@@ -121,6 +127,8 @@ class CertifiedFrequencies:
     rtol: float  #: the request [-]
     converged: bool  #: every relative error ≤ rtol
     stop_reason: str  #: why refinement stopped
+    #: the mirror planes the levels were reduced by (none: the whole solid)
+    mirror_planes: tuple[str, ...] = ()
 
     @property
     def relative_errors(self) -> NDArray[np.float64]:
@@ -139,7 +147,7 @@ class CertifiedFrequencies:
             "relative_errors": self.relative_errors.tolist(), "orders": self.orders.tolist(),
             "asymptotic": self.asymptotic.tolist(), "rtol": self.rtol,
             "converged": self.converged, "stop_reason": self.stop_reason,
-            "seconds": self.seconds,
+            "seconds": self.seconds, "mirror_planes": list(self.mirror_planes),
             "levels": [{"h_mm": lv.h_mm, "dofs": lv.dofs, "axial_hz": lv.axial_hz.tolist(),
                         "mesh_seconds": lv.mesh_seconds, "solve_seconds": lv.solve_seconds,
                         "volume_rel_error": lv.volume_rel_error} for lv in self.levels]}
@@ -156,8 +164,9 @@ def richardson_bound(h_mm: NDArray[np.float64], values: NDArray[np.float64]) -> 
     return error, observed, asymptotic
 
 
-def estimate(levels: tuple[CertifiedLevel, ...], rtol: float, reason: str) -> CertifiedFrequencies:
-    """The certified result of ``levels`` (at least three)."""
+def estimate(levels: tuple[CertifiedLevel, ...], rtol: float, reason: str,
+             mirror_planes: tuple[str, ...] = ()) -> CertifiedFrequencies:
+    """The certified result of ``levels`` (at least three, reduced by ``mirror_planes``)."""
     h = np.array([lv.h_mm for lv in levels], float)
     f = np.array([lv.axial_hz for lv in levels])
     out = [richardson_bound(h, f[:, k]) for k in range(f.shape[1])]
@@ -166,7 +175,8 @@ def estimate(levels: tuple[CertifiedLevel, ...], rtol: float, reason: str) -> Ce
     return CertifiedFrequencies(
         levels=levels, frequencies_hz=f[-1], errors_hz=errors,
         orders=np.array([o[1] for o in out]), asymptotic=np.array([o[2] for o in out]),
-        rtol=rtol, converged=converged, stop_reason="rtol reached" if converged else reason)
+        rtol=rtol, converged=converged, stop_reason="rtol reached" if converged else reason,
+        mirror_planes=mirror_planes)
 
 
 @dataclass(frozen=True)
@@ -185,41 +195,141 @@ class CertifiedRun:
     finest: FinestLevel  #: the finest level's mesh and modes
 
 
+def _planes(source: SolidSource, options: CertifyOptions) -> tuple[str, ...]:
+    """The mirror planes the levels of ``source`` are reduced by (none: solved whole)."""
+    return source.mirror_planes if options.symmetry else ()
+
+
 def _level(source: SolidSource, material: Material, h_mm: float, options: CertifyOptions,
-           estimates: NDArray | None, cache_dir: str | Path | None
-           ) -> tuple[CertifiedLevel, FinestLevel]:
-    from chisel.fem3d.axial import find_axial_modes
-    from chisel.fem3d.mesh import mesh_volume_m3, skfem_mesh
+           estimates: NDArray | None, cache_dir: str | Path | None,
+           planes: tuple[str, ...]) -> tuple[CertifiedLevel, FinestLevel]:
+    """One level at ``h_mm``: meshed (reduced by ``planes``), checked against the memory bound
+    and solved; its axial values and its solution (on the mesh it was solved on)."""
     from chisel.geometry.graded_mesh import graded_mesh
-    from chisel.geometry.params import MM
 
     start = time.perf_counter()
-    mesh = graded_mesh(source, h_mm=h_mm, grading=options.grading, cache_dir=cache_dir)
+    mesh = graded_mesh(source, h_mm=h_mm, grading=options.grading, cache_dir=cache_dir,
+                       mirror_planes=planes)
+    meshed = time.perf_counter()
+    solution, volume = _solve(source, material, mesh, options, estimates)
+    level = CertifiedLevel(h_mm=h_mm, dofs=solution.axial.modes.n_dofs,
+                           axial_hz=solution.axial.axial_frequencies_hz,
+                           mesh_seconds=meshed - start,
+                           solve_seconds=time.perf_counter() - meshed, volume_rel_error=volume)
+    return level, solution
+
+
+def _solve(source: SolidSource, material: Material, mesh: TetMesh, options: CertifyOptions,
+           estimates: NDArray | None) -> tuple[FinestLevel, float]:
+    """(the solution on ``mesh``, its curved volume / CAD volume − 1), the memory bound
+    checked on the mesh's real size first."""
+    from chisel.fem3d.axial import find_axial_modes
+    from chisel.fem3d.mesh import mesh_volume_m3, skfem_mesh
+    from chisel.geometry.params import MM
+
     check_graded_mesh(mesh, bound_gb=options.max_memory_gb,
-                      what=f"{source.label} at h = {h_mm:.3g} mm",
+                      what=f"{source.label} at h = {mesh.info['h_mm']:.3g} mm",
                       advice="raise --h0-mm or --max-memory-gb")
     m = skfem_mesh(mesh)
-    meshed = time.perf_counter()
     found = find_axial_modes(m, material, n_axial=options.n_axial, order=2,
                              estimates_hz=estimates, min_cutoff_hz=options.modes_below_hz)
     # the CAD volume recorded at meshing: building the solid here would load OpenCascade
     volume = mesh_volume_m3(m) / (mesh.info["cad_volume_mm3"] * MM**3) - 1.0
-    level = CertifiedLevel(h_mm=h_mm, dofs=found.modes.n_dofs, axial_hz=found.axial_frequencies_hz,
-                           mesh_seconds=meshed - start,
-                           solve_seconds=time.perf_counter() - meshed, volume_rel_error=volume)
-    return level, FinestLevel(mesh=mesh, axial=found)
+    return FinestLevel(mesh=mesh, axial=found), volume
 
 
-def _memory_stop(levels: list[CertifiedLevel], options: CertifyOptions) -> str | None:
-    """Why the next level must not start (predicted memory), or None."""
+def _whole(source: SolidSource, material: Material, level: FinestLevel,
+           options: CertifyOptions, estimates: NDArray | None) -> FinestLevel:
+    """The solution of ``level``'s mesh unfolded to the whole solid
+    (:func:`chisel.geometry.symmetry.mirrored_mesh`): every mode below its cutoff, of every
+    symmetry; ``level`` itself if it is whole.
+
+    Raises
+    ------
+    ModalSolveError
+        If the whole mesh's axial frequencies are not the reduced mesh's (the same discrete
+        problem: they agree to the eigen solution's round-off).
+    """
+    from chisel.fem3d.modal import ModalSolveError
+    from chisel.geometry.symmetry import mirrored_mesh, planes_of
+
+    if not planes_of(level.mesh):
+        return level
+    whole, _ = _solve(source, material, mirrored_mesh(level.mesh), options, estimates)
+    reduced, unfolded = level.axial.axial_frequencies_hz, whole.axial.axial_frequencies_hz
+    mismatch = float(np.max(np.abs(unfolded / reduced - 1.0)))
+    if not mismatch <= MIRROR_MATCH_REL:
+        raise ModalSolveError(f"{source.label}: the whole mesh's axial frequencies "
+                              f"{np.round(unfolded, 3).tolist()} Hz are not its reduced part's "
+                              f"{np.round(reduced, 3).tolist()} Hz (off by {mismatch:.2g})")
+    return whole
+
+
+def _memory_stop(levels: list[CertifiedLevel], options: CertifyOptions,
+                 planes: tuple[str, ...]) -> str | None:
+    """Why the next level must not start (predicted memory of its whole solid's solve, which
+    it needs if it is the finest), or None."""
     if len(levels) < 2:
         return None
-    predicted = levels[-1].dofs ** 2 / levels[-2].dofs
+    predicted = 2 ** len(planes) * levels[-1].dofs ** 2 / levels[-2].dofs
     need = solve_gb(int(predicted), 2)
     if need <= options.max_memory_gb:
         return None
     return (f"next level (h = {levels[-1].h_mm / H_RATIO:.3g} mm, ~{predicted:.0f} DOFs) would "
             f"need ~{need:.1f} GB > max_memory_gb = {options.max_memory_gb:g} GB")
+
+
+def _sequence(source: SolidSource, material: Material, options: CertifyOptions,
+              cache_dir: str | Path | None, estimates_hz: NDArray | None
+              ) -> tuple[CertifiedFrequencies, FinestLevel, NDArray | None]:
+    """The levels until the bars are met or a stop rule holds: (their values and bars, the
+    finest level's solution on its (reduced) mesh, the estimates that level was given)."""
+    planes = _planes(source, options)
+    levels: list[CertifiedLevel] = []
+    reason = f"max_levels = {options.max_levels} reached"
+    finest, given = None, None
+    while len(levels) < options.max_levels:
+        stop = _memory_stop(levels, options, planes)
+        if stop:
+            reason = stop
+            break
+        h = options.h0_mm / H_RATIO ** len(levels)
+        estimates = levels[-1].axial_hz if levels else estimates_hz
+        finest = None  # the previous level's solution is not kept through the next one
+        # a level's modes, bases and mesh sit in reference cycles that Python's collector
+        # (triggered by object counts, not bytes) has not freed when the next level peaks
+        gc.collect()
+        try:
+            level, finest = _level(source, material, h, options, estimates, cache_dir, planes)
+        except MemoryBoundError as err:  # the mesh came out larger than predicted
+            if len(levels) < 3:
+                raise
+            reason, given = str(err), levels[-2].axial_hz
+            finest = _level(source, material, levels[-1].h_mm, options, given, cache_dir,
+                            planes)[1]  # the last level, solved again
+            break
+        given = estimates
+        levels.append(level)
+        log.info("level %d: h = %.3g mm, %d DOFs, axial %s Hz", len(levels), h,
+                 level.dofs, np.round(level.axial_hz, 2).tolist())
+        if len(levels) >= options.min_levels:
+            result = estimate(tuple(levels), options.rtol, reason, planes)
+            if result.converged:
+                return result, finest, given
+    if len(levels) < 3 or finest is None:
+        raise ValueError(f"{source.label}: only {len(levels)} certified levels fit ({reason}); "
+                         "an error bar needs 3: raise --max-memory-gb or --h0-mm")
+    return estimate(tuple(levels), options.rtol, reason, planes), finest, given
+
+
+def certify_frequencies(source: SolidSource, *, options: CertifyOptions = CertifyOptions(),
+                        cache_dir: str | Path | None = None,
+                        estimates_hz: NDArray[np.float64] | None = None
+                        ) -> CertifiedFrequencies:
+    """The certified axial frequencies of ``source`` and their error bars, as
+    :func:`certify_axial` gives them, without the finest level's whole solution."""
+    return _sequence(source, Material.from_params(source.params), options, cache_dir,
+                     estimates_hz)[0]
 
 
 def certify_axial(source: SolidSource, *, options: CertifyOptions = CertifyOptions(),
@@ -240,43 +350,15 @@ def certify_axial(source: SolidSource, *, options: CertifyOptions = CertifyOptio
     -------
     CertifiedRun
         ``frequencies.converged`` False with ``stop_reason`` when the memory bound or
-        ``max_levels`` stopped it first; ``finest``: the last level's mesh and modes.
+        ``max_levels`` stopped it first; ``finest``: the last level's whole mesh and modes
+        (a reduced sequence's finest mesh unfolded and solved again, with the estimates
+        that level was given).
     """
     material = Material.from_params(source.params)
-    levels: list[CertifiedLevel] = []
-    reason = f"max_levels = {options.max_levels} reached"
-    finest = None
-    while len(levels) < options.max_levels:
-        stop = _memory_stop(levels, options)
-        if stop:
-            reason = stop
-            break
-        h = options.h0_mm / H_RATIO ** len(levels)
-        estimates = levels[-1].axial_hz if levels else estimates_hz
-        finest = None  # the previous level's solution is not kept through the next one
-        # a level's modes, bases and mesh sit in reference cycles that Python's collector
-        # (triggered by object counts, not bytes) has not freed when the next level peaks
-        gc.collect()
-        try:
-            level, finest = _level(source, material, h, options, estimates, cache_dir)
-        except MemoryBoundError as err:  # the mesh came out larger than predicted
-            if len(levels) < 3:
-                raise
-            reason = str(err)
-            finest = _level(source, material, levels[-1].h_mm, options,
-                            levels[-2].axial_hz, cache_dir)[1]  # the last level, solved again
-            break
-        levels.append(level)
-        log.info("level %d: h = %.3g mm, %d DOFs, axial %s Hz", len(levels), h,
-                 level.dofs, np.round(level.axial_hz, 2).tolist())
-        if len(levels) >= options.min_levels:
-            result = estimate(tuple(levels), options.rtol, reason)
-            if result.converged:
-                return CertifiedRun(frequencies=result, finest=finest)
-    if len(levels) < 3 or finest is None:
-        raise ValueError(f"{source.label}: only {len(levels)} certified levels fit ({reason}); "
-                         "an error bar needs 3: raise --max-memory-gb or --h0-mm")
-    return CertifiedRun(frequencies=estimate(tuple(levels), options.rtol, reason), finest=finest)
+    frequencies, finest, given = _sequence(source, material, options, cache_dir, estimates_hz)
+    gc.collect()
+    return CertifiedRun(frequencies=frequencies,
+                        finest=_whole(source, material, finest, options, given))
 
 
 def single_level(source: SolidSource, *, h_mm: float,
@@ -284,9 +366,15 @@ def single_level(source: SolidSource, *, h_mm: float,
                  estimates_hz: NDArray[np.float64] | None = None,
                  cache_dir: str | Path | None = None) -> FinestLevel:
     """One graded curved P2 level of ``source`` at ``h_mm`` [mm] (no error bar), meshed and
-    solved as a level of ``options``' sequence (its grading, ``n_axial``, ``modes_below_hz``)."""
-    return _level(source, Material.from_params(source.params), h_mm, options, estimates_hz,
-                  cache_dir)[1]
+    solved as the finest level of ``options``' sequence (its grading, ``n_axial``,
+    ``modes_below_hz``, its reduced mesh unfolded): the whole solid's modes."""
+    from chisel.geometry.graded_mesh import graded_mesh
+    from chisel.geometry.symmetry import mirrored_mesh
+
+    material = Material.from_params(source.params)
+    mesh = graded_mesh(source, h_mm=h_mm, grading=options.grading, cache_dir=cache_dir,
+                       mirror_planes=_planes(source, options))
+    return _solve(source, material, mirrored_mesh(mesh), options, estimates_hz)[0]
 
 
 def solve_axial(source: SolidSource, *, options: CertifyOptions, h_mm: float | None = None,

@@ -26,16 +26,22 @@ def _reference(kind: str, **resolution) -> np.ndarray:
         density=P.density_kg_m3, **resolution)
 
 
-@pytest.fixture(scope="module", params=["uniform_cylinder", "stepped_cylinder"])
+@pytest.fixture(scope="module", params=[(kind, symmetry) for kind in ("uniform_cylinder",
+                                                                      "stepped_cylinder")
+                                         for symmetry in (True, False)])
 def certified(request, tmp_path_factory):
-    """(kind, the certified frequencies at the budget's request, the axisymmetric reference)."""
+    """(kind, the certified frequencies at the budget's request, the axisymmetric reference):
+    on the quarter as the budget solves them, and whole."""
     from chisel.studies.compare import BUDGET_H0_MM, BUDGET_RTOL
-    from chisel.studies.convergence.certified import CertifyOptions, certify_axial
+    from chisel.studies.convergence.certified import CertifyOptions, certify_frequencies
 
-    run = certify_axial(parametric_source(P, request.param),
-                        options=CertifyOptions(rtol=BUDGET_RTOL, h0_mm=BUDGET_H0_MM),
-                        cache_dir=tmp_path_factory.mktemp("meshes"))
-    return request.param, run.frequencies, _reference(request.param)
+    kind, symmetry = request.param
+    result = certify_frequencies(
+        parametric_source(P, kind),
+        options=CertifyOptions(rtol=BUDGET_RTOL, h0_mm=BUDGET_H0_MM, symmetry=symmetry),
+        cache_dir=tmp_path_factory.mktemp("meshes"))
+    assert result.mirror_planes == (("x", "y") if symmetry else ())
+    return kind, result, _reference(kind)
 
 
 def test_every_bar_of_the_budget_cylinders_holds_the_reference(certified):
