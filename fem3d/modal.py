@@ -24,7 +24,7 @@ Public API (stable; used by ``studies``)
     ``eigenvalues`` (ω² [rad²/s²]), ``frequencies_hz``, ``shapes`` (basis.N, n) with zeros on
     the clamp, ``residuals`` (‖Kx − ω²Mx‖/‖Kx‖), ``orthogonality_error`` (max |ΦᵀMΦ − I|),
     ``assembly`` (basis, mesh, matrices), ``vertex_displacements(k)`` (n_vertices, 3) [m],
-    ``axial_profiles(n_slabs)`` (cross-section-averaged u_z(z)).
+    ``axial_profiles(n_slabs, modes)`` (cross-section-averaged u_z(z)).
 
 Eigen solution. Shift-invert around σ = −(2π·``shift_hz``)², default 1 kHz: below zero, so
 K − σM is positive definite for the clamped and the free–free solid alike (a free–free solid's
@@ -44,6 +44,7 @@ import functools
 import logging
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -278,14 +279,18 @@ class Modes3D(NaturalFrequencies):
         """Mode ``k`` at the mesh vertices, (n_vertices, 3) [m] (M-normalised amplitude)."""
         return vertex_displacements(self.basis, self.shapes[:, k])
 
-    def quadrature_values(self, component: int) -> NDArray[np.float64]:
-        """Component ``component`` (0, 1, 2: x, y, z) of every mode at the quadrature points
-        of ``assembly.mass_basis`` [m], (n_elements · n_points, n_modes), ordered as its ``dx``.
-        """
-        return quadrature_operator(self.assembly, component) @ self.shapes
+    def quadrature_values(self, component: int,
+                          modes: Sequence[int] | None = None) -> NDArray[np.float64]:
+        """Component ``component`` (0, 1, 2: x, y, z) of the modes ``modes`` (default every
+        one) at the quadrature points of ``assembly.mass_basis`` [m],
+        (n_elements · n_points, n_modes), ordered as its ``dx``."""
+        shapes = self.shapes if modes is None else self.shapes[:, list(modes)]
+        return quadrature_operator(self.assembly, component) @ shapes
 
-    def axial_profiles(self, n_slabs: int = 100) -> AxialProfiles:
-        """ū_z(z): u_z averaged (by quadrature) over ``n_slabs`` equal slabs along z.
+    def axial_profiles(self, n_slabs: int = 100,
+                       modes: Sequence[int] | None = None) -> AxialProfiles:
+        """ū_z(z) of the modes ``modes`` (default every one): u_z averaged (by quadrature)
+        over ``n_slabs`` equal slabs along z.
 
         A slab average is the section average at its centre to O(Δz²) where ū_z is smooth.
         """
@@ -294,9 +299,9 @@ class Modes3D(NaturalFrequencies):
         edges = np.linspace(z.min(), z.max(), n_slabs + 1)
         slab = np.clip(np.searchsorted(edges, z, side="right") - 1, 0, n_slabs - 1)
         volume = np.bincount(slab, weights, minlength=n_slabs)
-        weighted = self.quadrature_values(2) * weights[:, None]
-        values = np.column_stack([np.bincount(slab, weighted[:, k], minlength=n_slabs)
-                                  for k in range(self.n_modes)]) / volume[:, None]
+        weighted = self.quadrature_values(2, modes) * weights[:, None]
+        values = np.column_stack([np.bincount(slab, column, minlength=n_slabs)
+                                  for column in weighted.T]) / volume[:, None]
         return AxialProfiles(z=0.5 * (edges[1:] + edges[:-1]), values=values)
 
 

@@ -206,9 +206,8 @@ def compare_with_modes(source: SolidSource, options: CompareOptions
     finest, certified = solve_3d(source, options, sliced.frequencies_hz)
     ax = finest.axial
     f3 = ax.axial_frequencies_hz
-    profiles = ax.modes.axial_profiles(N_SLABS)
-    macs = mac_matrix(rod_shapes_at(rods.sliced, sliced.shapes, profiles.z),
-                      profiles.values[:, list(ax.axial)])
+    profiles = ax.modes.axial_profiles(N_SLABS, modes=ax.axial)
+    macs = mac_matrix(rod_shapes_at(rods.sliced, sliced.shapes, profiles.z), profiles.values)
     law = resolve_damping(options.damping, lambda: tuple(sliced.omega[:2]))
     nominal = source.supports(Capability.NOMINAL_AREAS)
     budget = options.budget and source.supports(Capability.ERROR_BUDGET)

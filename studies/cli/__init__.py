@@ -142,15 +142,23 @@ def _closed_pipe() -> int:
     return EXIT_CLOSED_PIPE
 
 
+#: numpy's switch for backing large arrays with transparent huge pages (read when numpy is
+#: imported). The commands run with it off unless it is set: on the 2-core VMs measured a fresh
+#: huge page costs ~10 ms/MB to fault in, 20 times a small page (docs/benchmarks.md).
+HUGE_PAGES_VARIABLE = "NUMPY_MADVISE_HUGEPAGE"
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``chisel`` with ``argv`` (default: ``sys.argv[1:]``); return the exit status.
 
     Status 0 on success, 2 on bad input (``ValueError``, a path that cannot be read or
     written), 1 on an internal failure (solver, full disk, any other exception), 130 on
     Ctrl-C. Errors print as one line ``chisel CMD: error: ...``; ``--verbose`` adds the
-    traceback.
+    traceback. numpy's huge pages are off unless ``NUMPY_MADVISE_HUGEPAGE`` is set
+    (:data:`HUGE_PAGES_VARIABLE`).
     """
     argv = list(sys.argv[1:] if argv is None else argv)
+    os.environ.setdefault(HUGE_PAGES_VARIABLE, "0")  # before a command module imports numpy
     try:
         args = _parse(build_parser(argv), argv)
     except KeyboardInterrupt:  # while the command modules load

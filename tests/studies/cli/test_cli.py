@@ -117,3 +117,21 @@ def test_a_users_geometry_module_does_not_shadow_ours(tmp_path):
                           cwd=tmp_path, capture_output=True, text=True, timeout=300, check=False)
     assert done.returncode == 0, done.stderr
     assert json.loads(done.stdout)["table1"][0]["mode"] == 1
+
+
+@pytest.mark.parametrize(("given", "expected"), [(None, "False"), ("1", "True")])
+def test_commands_run_with_numpy_huge_pages_off_unless_asked(given, expected):
+    import os
+
+    env = {k: v for k, v in os.environ.items() if k != "NUMPY_MADVISE_HUGEPAGE"}
+    env |= {} if given is None else {"NUMPY_MADVISE_HUGEPAGE": given}
+    # numpy is imported with the command's module (its parser), reading the variable then:
+    # the previous value its switch returns is the state it was imported with
+    code = ("import contextlib, io, sys\nfrom chisel.studies.cli import main\n"
+            "with contextlib.redirect_stdout(io.StringIO()), contextlib.suppress(SystemExit):\n"
+            "    main(['compare', '--help'])\n"
+            "assert 'numpy' in sys.modules\n"
+            "import numpy\nprint(numpy._core.multiarray._set_madvise_hugepage(False))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=120, check=True, env=env)
+    assert done.stdout.strip() == expected
