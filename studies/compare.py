@@ -205,7 +205,8 @@ def compare_with_modes(source: SolidSource, options: CompareOptions
     log.info("3D axial modes of %s", source.label)
     finest, certified = solve_3d(source, options, sliced.frequencies_hz)
     ax = finest.axial
-    f3 = ax.axial_frequencies_hz
+    # the certified values (a reduced sequence's: its finest solved whole agrees to round-off)
+    f3 = ax.axial_frequencies_hz if certified is None else certified.frequencies_hz
     profiles = ax.modes.axial_profiles(N_SLABS, modes=ax.axial)
     macs = mac_matrix(rod_shapes_at(rods.sliced, sliced.shapes, profiles.z), profiles.values)
     law = resolve_damping(options.damping, lambda: tuple(sliced.omega[:2]))

@@ -60,6 +60,28 @@ def test_compare_and_modes_certify_a_step_chisel_against_its_sliced_rod(
                                                                   f["levels"]]
 
 
+@pytest.mark.slow
+def test_the_half_beyond_the_step_chisels_mirror_plane_certifies_what_the_whole_does(
+        step_dir, monkeypatch, capsys):
+    monkeypatch.chdir(step_dir)
+    assert main(["modes", "--model", "3d", *CERTIFY, "--json"]) == 0
+    whole = json.loads(capsys.readouterr().out)["certified"]
+    # compare: the half's levels, then its finest mesh unfolded and solved whole (checked to
+    # give the half's axial frequencies) for the modes of the table and the MAC
+    assert main(["compare", *CERTIFY, "--symmetry", "--no-budget", "--no-informed",
+                 "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    half = data["certified"]
+    assert len(half["mirror_planes"]) == 1 and whole["mirror_planes"] == []
+    assert [a["dofs"] < b["dofs"] for a, b in zip(half["levels"], whole["levels"],
+                                                   strict=True)] == [True] * 3
+    assert data["mesh"]["dofs"] > half["levels"][-1]["dofs"]  # the finest, solved whole
+    assert data["axial"][0]["f3d_hz"] == half["frequencies_hz"][0]
+    # two sequences on different meshes: each bar holds the exact answer, so they overlap
+    f, g = np.array(half["frequencies_hz"]), np.array(whole["frequencies_hz"])
+    assert np.all(np.abs(f - g) <= np.array(half["errors_hz"]) + np.array(whole["errors_hz"]))
+
+
 def _schema(a, b, where="") -> None:
     """The same keys at every level of two JSON values; a null on one side stands for any
     value on the other (what a source cannot give)."""
