@@ -9,7 +9,7 @@ performance issue, with the machine's load before and after (other work makes th
 indicative only).
 
 Run: ``.venv/bin/python benchmarks/bench_study.py [--repeat 3] [--only study quick compare]
-[--json FILE]`` (about 25 min with the defaults on 2 cores).
+[--json FILE]`` (about 10 min with the defaults on 2 cores).
 """
 
 from __future__ import annotations
