@@ -193,13 +193,19 @@ def test_a_stale_lock_is_taken_over_and_stale_temporaries_removed(tmp_path):
     assert not (tmp_path / LOCK_NAME).exists()
 
 
+def _foreground_sigint() -> None:
+    """In the child before it starts: SIGINT's default action, as in a terminal's foreground
+    job (a runner started in the background hands its children SIGINT ignored)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _interrupted(args: list[str], markers: tuple[str, ...],
                  check: Callable[[], bool] = lambda: True) -> tuple[int, str]:
     """Run ``chisel *args``, send SIGINT once a stderr line holds one of ``markers`` (past the
     imports: a signal inside OCP's import is its own) and ``check()`` holds; (exit code,
     stderr)."""
     proc = subprocess.Popen([sys.executable, "-m", "chisel", *args], stderr=subprocess.PIPE,
-                            text=True)
+                            text=True, preexec_fn=_foreground_sigint)
     lines = []
     for line in proc.stderr:
         lines.append(line)
@@ -249,7 +255,7 @@ def test_a_ctrl_c_that_surfaces_as_another_error_is_an_interruption():
             "c.run = run\n"
             "from chisel.studies.cli import main; sys.exit(main(['params']))")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          timeout=60)
+                          timeout=60, preexec_fn=_foreground_sigint)
     assert proc.returncode == 130, proc.stderr
     assert proc.stderr.strip() == "chisel params: interrupted; rerun the same command to resume"
 
