@@ -100,7 +100,8 @@ def compare_text(c: Comparison) -> str:
         [(a.mode, f, *[f"{a.rods_hz[r]:.1f}" for r in rods], *[_gap(a, r) for r in rods],
           f"{a.mac:.4f}") for a, f in zip(c.axial, f3, strict=True)])
     how = ("one graded level, no error bar" if cert is None else
-           f"certified, {len(cert.levels)} levels, {cert.stop_reason}")
+           f"certified, {len(cert.levels)} levels"
+           + (f" on {cert.solved_on}" if cert.solved_on else "") + f", {cert.stop_reason}")
     parts = [f"{c.source.label}: rods vs 3D P{c.mesh.order} ({how}; finest {c.mesh.dofs} dofs)"
              f"\n{axial}"]
     worst = c.worst(RodName.INFORMED)

@@ -222,5 +222,6 @@ def certified_text(c: CertifiedFrequencies) -> str:
          for k, (f, e, r, q, a) in enumerate(zip(
              c.frequencies_hz, c.errors_hz, c.relative_errors, c.orders, c.asymptotic,
              strict=True))])
-    return (f"{levels}\n\n{modes}\n\n{c.stop_reason}: rtol {c.rtol:g}, {len(c.levels)} levels, "
-            f"{c.seconds:.0f} s")
+    on = f" on {c.solved_on}" if c.solved_on else ""
+    return (f"{levels}\n\n{modes}\n\n{c.stop_reason}: rtol {c.rtol:g}, {len(c.levels)} "
+            f"levels{on}, {c.seconds:.0f} s")

@@ -136,6 +136,14 @@ class CertifiedFrequencies:
         return self.errors_hz / self.frequencies_hz
 
     @property
+    def solved_on(self) -> str:
+        """What the levels were solved on, in words ("" for the whole solid)."""
+        if not self.mirror_planes:
+            return ""
+        part = "quarter" if len(self.mirror_planes) == 2 else "half"
+        return f"the {part} beyond {' and '.join(f'{p} = 0' for p in self.mirror_planes)}"
+
+    @property
     def seconds(self) -> float:
         """Total wall time of all levels [s]."""
         return float(sum(lv.mesh_seconds + lv.solve_seconds for lv in self.levels))
@@ -285,6 +293,9 @@ def _sequence(source: SolidSource, material: Material, options: CertifyOptions,
     """The levels until the bars are met or a stop rule holds: (their values and bars, the
     finest level's solution on its (reduced) mesh, the estimates that level was given)."""
     planes = _planes(source, options)
+    if options.symmetry and not planes:
+        log.info("%s: no mirror plane x = 0 or y = 0 found on its B-rep; its levels are "
+                 "solved whole", source.label)
     levels: list[CertifiedLevel] = []
     reason = f"max_levels = {options.max_levels} reached"
     finest, given = None, None

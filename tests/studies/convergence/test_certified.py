@@ -303,3 +303,18 @@ def test_certified_text_and_json_carry_every_level_and_error_bar(short_cylinder)
     assert [lv["dofs"] for lv in data["levels"]] == [n for n, _ in short_cylinder["graded"]]
     text = certified_text(certified)
     assert f"{data['errors_hz'][0]:.2f}" in text and data["stop_reason"] in text
+
+
+@pytest.mark.parametrize(("planes", "words"), [
+    ((), ""), (("x",), "the half beyond x = 0"),
+    (("x", "y"), "the quarter beyond x = 0 and y = 0")])
+def test_the_text_says_what_the_levels_were_solved_on(planes, words):
+    from chisel.studies.cli.modes import certified_text
+    from chisel.studies.convergence.certified import CertifiedLevel, estimate
+
+    levels = tuple(CertifiedLevel(h_mm=h, dofs=1000 * (k + 1), axial_hz=np.array([100 + h**2]),
+                                  mesh_seconds=0.0, solve_seconds=0.0, volume_rel_error=0.0)
+                   for k, h in enumerate(6.0 / np.sqrt(2.0) ** np.arange(3)))
+    result = estimate(levels, 1e-1, "max_levels", planes)
+    assert result.solved_on == words and result.to_dict()["mirror_planes"] == list(planes)
+    assert certified_text(result).endswith(f"3 levels{' on ' + words if words else ''}, 0 s")
