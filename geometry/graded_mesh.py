@@ -286,19 +286,60 @@ def quadratic_skfem_mesh(mesh: TetMesh, *, scale: float = 1.0) -> Any:
     return MeshTet2(np.ascontiguousarray(np.hstack([vertices, mid])), m.t)
 
 
-def _curved_basis(mesh: TetMesh) -> Any:
-    from skfem import Basis, ElementTetP0
+#: Reference-tet barycentric gradients ∇λ_0..∇λ_3 in (ξ, η, ζ)
+_BARYCENTRIC_GRADIENTS = np.array([[-1.0, -1.0, -1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0],
+                                   [0.0, 0.0, 1.0]])
+#: The six edges of a tet as corner pairs, the order of :func:`_tet_nodes`' mid-edge columns
+_LOCAL_EDGES = ((0, 1), (1, 2), (0, 2), (0, 3), (1, 3), (2, 3))
+JACOBIAN_CHUNK = 8192  #: tets per block of :func:`jacobian_determinants` (31 points: 18 MB)
 
-    return Basis(quadratic_skfem_mesh(mesh), ElementTetP0(), intorder=3)
+
+def _tet_nodes(mesh: TetMesh) -> NDArray[np.int64]:
+    """The 10 nodes of each tet of quadratic ``mesh``: its corners, then the mid-edge nodes of
+    :data:`_LOCAL_EDGES`, (n_tets, 10) indices into ``points_mm``."""
+    n_vertices = int(mesh.info["quadratic_vertices"])
+    edges = tet_edges(mesh.tets)
+    keys = edges[:, 0] * n_vertices + edges[:, 1]
+    local = np.sort(mesh.tets[:, np.array(_LOCAL_EDGES)], axis=2)
+    mids = n_vertices + np.searchsorted(keys, local[..., 0] * n_vertices + local[..., 1])
+    return np.hstack([mesh.tets[:, :4], mids])
+
+
+def _p2_gradients(points: NDArray[np.float64]) -> NDArray[np.float64]:
+    """∇N of the 10 P2 shape functions (corners λ_i(2λ_i − 1), edges 4λ_iλ_j) at reference
+    points (3, n_points), (n_points, 10, 3)."""
+    lam = np.vstack([1.0 - points.sum(axis=0), points])  # (4, n_points)
+    g = _BARYCENTRIC_GRADIENTS
+    corners = (4.0 * lam.T - 1.0)[:, :, None] * g[None]
+    edges = [4.0 * (lam[i][:, None] * g[j] + lam[j][:, None] * g[i]) for i, j in _LOCAL_EDGES]
+    return np.concatenate([corners, np.stack(edges, axis=1)], axis=1)
+
+
+def jacobian_determinants(mesh: TetMesh, order: int) -> tuple[NDArray, NDArray]:
+    """(det J of the isoparametric P2 map of every tet of quadratic ``mesh`` at the points of
+    the degree-``order`` rule on the reference tet, (n_tets, n_points) [mm³ per reference
+    volume], the rule's weights (n_points,), summing to 1/6): det J = det Σ_k x_k ∇N_kᵀ."""
+    from skfem.quadrature import get_quadrature
+    from skfem.refdom import RefTet
+
+    points, weights = get_quadrature(RefTet, order)
+    gradients = _p2_gradients(points)
+    nodes = _tet_nodes(mesh)
+    det = np.empty((len(nodes), len(weights)))
+    for start in range(0, len(nodes), JACOBIAN_CHUNK):
+        block = slice(start, start + JACOBIAN_CHUNK)
+        x = mesh.points_mm[nodes[block]].transpose(0, 2, 1)[:, None]  # (n, 1, 3, 10)
+        j = x @ gradients[None]  # (n, q, 3, 3): J_ab = Σ_k x_ka ∂N_k/∂ξ_b
+        det[block] = (j[..., 0, 0] * (j[..., 1, 1] * j[..., 2, 2] - j[..., 1, 2] * j[..., 2, 1])
+                      - j[..., 0, 1] * (j[..., 1, 0] * j[..., 2, 2] - j[..., 1, 2] * j[..., 2, 0])
+                      + j[..., 0, 2] * (j[..., 1, 0] * j[..., 2, 1] - j[..., 1, 1] * j[..., 2, 0]))
+    return det, weights
 
 
 def folded_tets(mesh: TetMesh) -> NDArray[np.bool_]:
     """Which tets of quadratic ``mesh`` fold over: det J changes sign at one of the points of
     the degree-:data:`FOLD_CHECK_ORDER` rule, (n_tets,)."""
-    from skfem import Basis, ElementTetP0
-
-    basis = Basis(quadratic_skfem_mesh(mesh), ElementTetP0(), intorder=FOLD_CHECK_ORDER)
-    det = basis.mapping.detDF(basis.X)
+    det, _ = jacobian_determinants(mesh, FOLD_CHECK_ORDER)
     return np.any(det * np.sign(np.median(det)) <= 0.0, axis=1)
 
 
@@ -310,7 +351,8 @@ def quadratic_volume_mm3(mesh: TetMesh) -> float:
     folded = int(folded_tets(mesh).sum())
     if folded:
         raise ValueError(f"quadratic mesh: {folded} curved tets fold over (det J changes sign)")
-    return float(_curved_basis(mesh).dx.sum())
+    det, weights = jacobian_determinants(mesh, 3)
+    return float(np.abs(det @ weights).sum())
 
 
 def unfolded(mesh: TetMesh) -> TetMesh:
@@ -318,9 +360,7 @@ def unfolded(mesh: TetMesh) -> TetMesh:
     repeated until none folds (straight tets are positive: :func:`check_mesh`)."""
     n_vertices = int(mesh.info["quadratic_vertices"])
     edges = tet_edges(mesh.tets)
-    keys = edges[:, 0] * n_vertices + edges[:, 1]
-    local = np.sort(mesh.tets[:, [0, 1, 1, 2, 2, 0, 0, 3, 2, 3, 1, 3]].reshape(-1, 6, 2), axis=2)
-    tet_edge = np.searchsorted(keys, local[..., 0] * n_vertices + local[..., 1])
+    tet_edge = _tet_nodes(mesh)[:, 4:] - n_vertices
     points, count = mesh.points_mm.copy(), 0
     for _ in range(MAX_UNFOLD_ROUNDS):
         folded = folded_tets(replace(mesh, points_mm=points))

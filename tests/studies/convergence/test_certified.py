@@ -101,6 +101,30 @@ def test_curved_volume_error_falls_at_h4_and_is_below_1e4():
     assert errors[-1] < tol.CURVED_VOLUME_REL < straight  # and the straight tets are worse
 
 
+#: det J of the P2 map from our nodes against skfem's isoparametric mapping: the same cubic,
+#: evaluated by different sums of ~30 products (measured 2.3e-11 at h = 3 mm on the drawing)
+JACOBIAN_REL = 1e-9
+
+
+def test_p2_jacobians_and_volume_are_skfems_isoparametric_ones():
+    from chisel.geometry.graded_mesh import (
+        FOLD_CHECK_ORDER,
+        jacobian_determinants,
+        quadratic_skfem_mesh,
+        quadratic_volume_mm3,
+    )
+    from skfem import Basis, ElementTetP0
+
+    mesh = _mesh(SHORT, 3.0)
+    curved = quadratic_skfem_mesh(mesh)
+    basis = Basis(curved, ElementTetP0(), intorder=FOLD_CHECK_ORDER)
+    det, weights = jacobian_determinants(mesh, FOLD_CHECK_ORDER)
+    np.testing.assert_allclose(det, basis.mapping.detDF(basis.X), rtol=JACOBIAN_REL)
+    assert weights.sum() == pytest.approx(1 / 6, rel=1e-14)
+    volume = float(Basis(curved, ElementTetP0(), intorder=3).dx.sum())
+    assert quadratic_volume_mm3(mesh) == pytest.approx(volume, rel=JACOBIAN_REL)
+
+
 @pytest.mark.slow
 def test_kernels_match_skfem_assembly_on_curved_tets():
     from chisel.fem3d.forms import Material
