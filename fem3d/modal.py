@@ -398,7 +398,8 @@ def modes_from_assembly(
     free_free = assembly.n_rigid_modes > 0
     k = n_modes + assembly.n_rigid_modes
     if not 1 <= k < assembly.n_dofs:
-        raise ValueError(f"n_modes must be in [1, {assembly.n_dofs - 7}], got {n_modes}")
+        raise ValueError(f"n_modes must be in [1, "
+                         f"{assembly.n_dofs - assembly.n_rigid_modes - 1}], got {n_modes}")
     K, M = assembly.stiffness_upper, assembly.mass_upper
     sigma = -((2.0 * math.pi * shift_hz) ** 2)
     start = time.perf_counter()

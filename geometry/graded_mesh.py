@@ -249,6 +249,16 @@ def tet_edges(tets: NDArray[np.int64]) -> NDArray[np.int64]:
     return np.unique(pairs, axis=0)
 
 
+def edge_index(edges: NDArray[np.int64], pairs: NDArray[np.int64],
+               n_vertices: int) -> NDArray[np.int64]:
+    """Where each vertex pair (..., 2), low first, sits among ``edges`` (:func:`tet_edges`'
+    sorted rows), i.e. the number of its mid-edge node past the ``n_vertices`` corners; a pair
+    that is no edge gets a position whose edge differs from it."""
+    keys = edges[:, 0] * n_vertices + edges[:, 1]
+    wanted = pairs[..., 0] * n_vertices + pairs[..., 1]
+    return np.clip(np.searchsorted(keys, wanted), 0, len(keys) - 1)
+
+
 def is_quadratic(mesh: TetMesh) -> bool:
     """Whether ``mesh`` carries mid-edge nodes (a curved, second-order geometry)."""
     return "quadratic_vertices" in mesh.info
@@ -276,11 +286,9 @@ def quadratic_skfem_mesh(mesh: TetMesh, *, scale: float = 1.0) -> Any:
     vertices = np.ascontiguousarray(mesh.points_mm[:n_vertices].T * scale)
     m = MeshTet(vertices, np.ascontiguousarray(mesh.tets.T))
     edges = tet_edges(mesh.tets)
-    keys = edges[:, 0] * n_vertices + edges[:, 1]
-    e = np.sort(m.edges, axis=0).astype(np.int64)
-    wanted = e[0] * n_vertices + e[1]
-    position = np.clip(np.searchsorted(keys, wanted), 0, len(keys) - 1)
-    if len(edges) != m.edges.shape[1] or np.any(keys[position] != wanted):
+    wanted = np.sort(m.edges, axis=0).astype(np.int64).T
+    position = edge_index(edges, wanted, n_vertices)
+    if len(edges) != len(wanted) or np.any(edges[position] != wanted):
         raise ValueError("quadratic mesh: its mid-edge nodes do not match the tets' edges")
     mid = mesh.points_mm[n_vertices + position].T * scale
     return MeshTet2(np.ascontiguousarray(np.hstack([vertices, mid])), m.t)
@@ -298,10 +306,8 @@ def _tet_nodes(mesh: TetMesh) -> NDArray[np.int64]:
     """The 10 nodes of each tet of quadratic ``mesh``: its corners, then the mid-edge nodes of
     :data:`_LOCAL_EDGES`, (n_tets, 10) indices into ``points_mm``."""
     n_vertices = int(mesh.info["quadratic_vertices"])
-    edges = tet_edges(mesh.tets)
-    keys = edges[:, 0] * n_vertices + edges[:, 1]
     local = np.sort(mesh.tets[:, np.array(_LOCAL_EDGES)], axis=2)
-    mids = n_vertices + np.searchsorted(keys, local[..., 0] * n_vertices + local[..., 1])
+    mids = n_vertices + edge_index(tet_edges(mesh.tets), local, n_vertices)
     return np.hstack([mesh.tets[:, :4], mids])
 
 

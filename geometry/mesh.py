@@ -157,8 +157,8 @@ def _checked_mesh(shape: Any, ends: EndPlanes, *, h_mm: float, label: str, meshe
     else:
         points, cells, tags, info = tets(shape)
     info.update(mesher=mesher, kind=label, h_mm=float(h_mm),
-                seconds=time.perf_counter() - start, options=mesher_options(mesher, h_mm),
-                cad_volume_mm3=shape.Volume())
+                seconds=time.perf_counter() - start, options=mesher_options(mesher, h_mm))
+    info.setdefault("cad_volume_mm3", shape.Volume())  # gmsh records the solid it meshed
     mesh = TetMesh(points_mm=points, tets=cells, tags=tags, gauge_mm=np.full(3, np.nan),
                    info=info)
     check_mesh(mesh, cad_volume_mm3=info["cad_volume_mm3"])

@@ -116,7 +116,7 @@ def snap_to_planes(points: NDArray[np.float64], tags: dict[str, NDArray[np.int64
 
 def _mirror_once(mesh: TetMesh, plane: str) -> TetMesh:
     """``mesh`` and its image in plane ``plane``, the nodes on the plane shared."""
-    from chisel.geometry.graded_mesh import is_quadratic, tet_edges
+    from chisel.geometry.graded_mesh import edge_index, is_quadratic, tet_edges
 
     a = AXIS[plane]
     n_vertices = int(mesh.info.get("quadratic_vertices", mesh.n_points))
@@ -135,11 +135,9 @@ def _mirror_once(mesh: TetMesh, plane: str) -> TetMesh:
         info["cad_volume_mm3"] = 2.0 * info["cad_volume_mm3"]
     if is_quadratic(mesh):
         preimage = np.concatenate([np.arange(n_vertices), np.flatnonzero(~on)])
-        old = tet_edges(mesh.tets)
-        keys = old[:, 0] * n_vertices + old[:, 1]
         edges = tet_edges(tets)
-        back = np.sort(preimage[edges], axis=1)
-        position = np.searchsorted(keys, back[:, 0] * n_vertices + back[:, 1])
+        back = np.sort(preimage[edges], axis=1)  # each edge's preimage among the mesh's own
+        position = edge_index(tet_edges(mesh.tets), back, n_vertices)
         mids = mesh.points_mm[n_vertices + position].copy()
         reflected = edges.max(axis=1) >= n_vertices
         mids[reflected, a] *= -1.0

@@ -162,7 +162,8 @@ def certify_options(args: argparse.Namespace, *, rtol: float, n_axial: int,
     defaults); a ``ValueError`` names the option."""
     from chisel.studies.convergence.certified import CertifyOptions
 
-    return options_from(CertifyOptions, args, {name: name for name in CERTIFY_OPTIONS[1:]},
+    return options_from(CertifyOptions, args,
+                        {name: name for name in CERTIFY_OPTIONS if name != "rtol"},
                         rtol=rtol, n_axial=n_axial, max_memory_gb=max_memory_gb)
 
 

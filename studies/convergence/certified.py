@@ -274,12 +274,12 @@ def _whole(source: SolidSource, material: Material, level: FinestLevel,
 
 
 def _memory_stop(levels: list[CertifiedLevel], options: CertifyOptions,
-                 planes: tuple[str, ...]) -> str | None:
-    """Why the next level must not start (predicted memory of its whole solid's solve, which
-    it needs if it is the finest), or None."""
+                 unfolded: int) -> str | None:
+    """Why the next level must not start (predicted memory of its solve, ``unfolded`` times
+    its DOFs if it is the finest and solved whole), or None."""
     if len(levels) < 2:
         return None
-    predicted = 2 ** len(planes) * levels[-1].dofs ** 2 / levels[-2].dofs
+    predicted = unfolded * levels[-1].dofs ** 2 / levels[-2].dofs
     need = solve_gb(int(predicted), 2)
     if need <= options.max_memory_gb:
         return None
@@ -288,11 +288,13 @@ def _memory_stop(levels: list[CertifiedLevel], options: CertifyOptions,
 
 
 def _sequence(source: SolidSource, material: Material, options: CertifyOptions,
-              cache_dir: str | Path | None, estimates_hz: NDArray | None
+              cache_dir: str | Path | None, estimates_hz: NDArray | None, *, whole: bool
               ) -> tuple[CertifiedFrequencies, FinestLevel, NDArray | None]:
     """The levels until the bars are met or a stop rule holds: (their values and bars, the
-    finest level's solution on its (reduced) mesh, the estimates that level was given)."""
+    finest level's solution on its (reduced) mesh, the estimates that level was given);
+    ``whole``: the finest level will be solved whole again (the memory stop counts it)."""
     planes = _planes(source, options)
+    unfolded = 2 ** len(planes) if whole else 1
     if options.symmetry and not planes:
         log.info("%s: no mirror plane x = 0 or y = 0 found on its B-rep; its levels are "
                  "solved whole", source.label)
@@ -300,7 +302,7 @@ def _sequence(source: SolidSource, material: Material, options: CertifyOptions,
     reason = f"max_levels = {options.max_levels} reached"
     finest, given = None, None
     while len(levels) < options.max_levels:
-        stop = _memory_stop(levels, options, planes)
+        stop = _memory_stop(levels, options, unfolded)
         if stop:
             reason = stop
             break
@@ -340,7 +342,7 @@ def certify_frequencies(source: SolidSource, *, options: CertifyOptions = Certif
     """The certified axial frequencies of ``source`` and their error bars, as
     :func:`certify_axial` gives them, without the finest level's whole solution."""
     return _sequence(source, Material.from_params(source.params), options, cache_dir,
-                     estimates_hz)[0]
+                     estimates_hz, whole=False)[0]
 
 
 def certify_axial(source: SolidSource, *, options: CertifyOptions = CertifyOptions(),
@@ -366,7 +368,8 @@ def certify_axial(source: SolidSource, *, options: CertifyOptions = CertifyOptio
         that level was given).
     """
     material = Material.from_params(source.params)
-    frequencies, finest, given = _sequence(source, material, options, cache_dir, estimates_hz)
+    frequencies, finest, given = _sequence(source, material, options, cache_dir, estimates_hz,
+                                           whole=True)
     gc.collect()
     return CertifiedRun(frequencies=frequencies,
                         finest=_whole(source, material, finest, options, given))

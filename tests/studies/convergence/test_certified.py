@@ -120,6 +120,7 @@ def test_p2_jacobians_and_volume_are_skfems_isoparametric_ones():
     basis = Basis(curved, ElementTetP0(), intorder=FOLD_CHECK_ORDER)
     det, weights = jacobian_determinants(mesh, FOLD_CHECK_ORDER)
     np.testing.assert_allclose(det, basis.mapping.detDF(basis.X), rtol=JACOBIAN_REL)
+    # the rule's weights sum to the reference tet's volume, to round-off
     assert weights.sum() == pytest.approx(1 / 6, rel=1e-14)
     volume = float(Basis(curved, ElementTetP0(), intorder=3).dx.sum())
     assert quadratic_volume_mm3(mesh) == pytest.approx(volume, rel=JACOBIAN_REL)
